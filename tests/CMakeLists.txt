@@ -1,0 +1,10 @@
+file(GLOB DEM2D_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(dem2d_tests ${DEM2D_TEST_SOURCES})
+target_link_libraries(dem2d_tests PRIVATE dem2d_app GTest::gtest GTest::gtest_main)
+if(TARGET dem2d_plots)
+  target_link_libraries(dem2d_tests PRIVATE dem2d_plots)
+endif()
+target_compile_definitions(dem2d_tests PRIVATE
+  DEM2D_BINARY_DIR="${CMAKE_BINARY_DIR}" DEM2D_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(dem2d_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
