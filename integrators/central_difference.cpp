@@ -1,0 +1,172 @@
+#include "central_difference.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace dem2d {
+
+void check_row(const LedgerRow& row, const Scene& scene) {
+  if (!std::isfinite(row.total_j()) || !std::isfinite(row.max_speed_m_s) || !std::isfinite(row.max_unbalanced_force_n)) {
+    std::ostringstream s;
+    s << "the state is not finite (NaN or inf) at step " << row.step;
+    throw BlowUp(s.str(), row.step, 0);
+  }
+  if (row.max_overlap_ratio > 1.0) {
+    const auto id = scene.bodies.empty() ? 0 : scene.bodies[row.max_overlap_body].user_id;
+    std::ostringstream s;
+    s << "overlap " << row.max_overlap_ratio << " times the smaller radius at body " << id << ", step " << row.step
+      << ": the time step is too large or the bodies start too deeply overlapped";
+    throw BlowUp(s.str(), row.step, row.max_overlap_body);
+  }
+}
+
+CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& initial,
+                                     const CentralDifferenceSettings& settings)
+    : scene_(scene), settings_(settings), state_(initial) {
+  list_.skin_m = settings_.skin_m > 0.0 ? settings_.skin_m : default_skin(scene_);
+  const std::size_t n = state_.body_count;
+  velocity_next_.assign(3 * n, 0.0);
+  external_prev_.assign(3 * n, 0.0);
+  external_now_.assign(3 * n, 0.0);
+  // Fixed bodies move at their prescribed velocity whatever the file said.
+  for (std::size_t i = 0; i < n; ++i) {
+    const Body& b = scene_.bodies[i];
+    if (!b.fixed) continue;
+    state_.velocity()[3 * i] = b.prescribed_velocity_m_s.x;
+    state_.velocity()[3 * i + 1] = b.prescribed_velocity_m_s.y;
+    state_.velocity()[3 * i + 2] = b.prescribed_omega_rad_s;
+  }
+  evaluate(true);
+  total0_j_ = row_.total_j();
+  row_.energy_error_j = 0.0;
+}
+
+double CentralDifference::load_scale(double time_s) const {
+  return settings_.load_scale ? settings_.load_scale(settings_.load_context, time_s) : 1.0;
+}
+
+void CentralDifference::evaluate(bool startup) {
+  const StateView view = state_.view();
+  if (list_.needs_rebuild(scene_, view)) list_.build(scene_, view, history_);
+  const double dt = settings_.dt_s;
+  const double time = static_cast<double>(step_) * dt;
+  ForceRequest req;
+  req.form = ShearForm::increment;
+  req.dt_s = startup ? 0.0 : dt;
+  req.history = history_.empty() ? nullptr : history_.data();
+  req.load_scale = load_scale(time);
+  evaluate_forces(scene_, view, list_, req, workspace_, result_);
+  ++evaluations_;
+  history_.swap(result_.new_history);
+
+  damping_j_ += result_.damping_increment_j;
+  slip_j_ += result_.slip_increment_j;
+
+  // External work, trapezoid over x_{n-1} -> x_n = dt v_{n-1/2}; kick to v_{n+1/2}; product kinetic energy.
+  const std::size_t n = state_.body_count;
+  const double* v = state_.velocity();
+  const double* f = result_.generalized_force.data();
+  const double kick = startup ? 0.5 * dt : dt;
+  double kinetic = 0.0;
+  double work = 0.0;
+  std::vector<double> speed_level(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Body& b = scene_.bodies[i];
+    double* e = &external_now_[3 * i];
+    if (b.fixed) {
+      e[0] = -f[3 * i];
+      e[1] = -f[3 * i + 1];
+      e[2] = -f[3 * i + 2];
+      for (int c = 0; c < 3; ++c) velocity_next_[3 * i + c] = v[3 * i + c];
+    } else {
+      e[0] = req.load_scale * b.external_force_n.x;
+      e[1] = req.load_scale * b.external_force_n.y;
+      e[2] = req.load_scale * b.external_torque_n_m;
+      const double inv_m = 1.0 / b.mass_kg;
+      const double inv_i = b.inertia_kg_m2 > 0.0 ? 1.0 / b.inertia_kg_m2 : 0.0;
+      velocity_next_[3 * i] = v[3 * i] + kick * f[3 * i] * inv_m;
+      velocity_next_[3 * i + 1] = v[3 * i + 1] + kick * f[3 * i + 1] * inv_m;
+      velocity_next_[3 * i + 2] = v[3 * i + 2] + kick * f[3 * i + 2] * inv_i;
+      const double* vn = &velocity_next_[3 * i];
+      // E_k(n) = m v_{n-1/2} . v_{n+1/2} / 2; at the start v_{-1/2} = v_0 - (v_{1/2} - v_0).
+      double vx_prev = v[3 * i], vy_prev = v[3 * i + 1], w_prev = v[3 * i + 2];
+      if (startup) {
+        vx_prev = 2.0 * v[3 * i] - vn[0];
+        vy_prev = 2.0 * v[3 * i + 1] - vn[1];
+        w_prev = 2.0 * v[3 * i + 2] - vn[2];
+      }
+      kinetic += 0.5 * b.mass_kg * (vx_prev * vn[0] + vy_prev * vn[1]) + 0.5 * b.inertia_kg_m2 * w_prev * vn[2];
+    }
+    if (!startup)
+      for (int c = 0; c < 3; ++c)
+        work += 0.5 * (external_prev_[3 * i + c] + e[c]) * v[3 * i + c] * dt;
+    for (int c = 0; c < 3; ++c)
+      speed_level[3 * i + c] = startup ? v[3 * i + c] : 0.5 * (v[3 * i + c] + velocity_next_[3 * i + c]);
+  }
+  external_j_ += work;
+  external_prev_.swap(external_now_);
+
+  row_.step = step_;
+  row_.time_s = time;
+  row_.kinetic_j = kinetic;
+  row_.potential_j = potential_energy(scene_, view);
+  row_.spring_j = result_.spring_energy_j;
+  row_.damping_j = damping_j_;
+  row_.slip_j = slip_j_;
+  row_.external_work_j = external_j_;
+  row_.energy_error_j = row_.total_j() - total0_j_;
+  row_.contacts = result_.active_contacts;
+  row_.max_overlap_ratio = result_.max_overlap_ratio;
+  row_.max_overlap_body = result_.max_overlap_body;
+  fill_monitors(scene_, result_.generalized_force, speed_level.data(), row_);
+  check_row(row_, scene_);
+}
+
+void CentralDifference::kick_drift() {
+  const std::size_t n = state_.body_count;
+  double* x = state_.position();
+  double* v = state_.velocity();
+  const double dt = settings_.dt_s;
+  for (std::size_t k = 0; k < 3 * n; ++k) {
+    v[k] = velocity_next_[k];
+    x[k] += dt * v[k];
+  }
+  ++step_;
+}
+
+void CentralDifference::advance_to(std::uint64_t target) {
+  while (step_ < target) {
+    kick_drift();
+    evaluate(false);
+  }
+}
+
+BodyStateArray CentralDifference::synchronized_state() const {
+  BodyStateArray s = state_;
+  double* v = s.velocity();
+  for (std::size_t k = 0; k < 3 * s.body_count; ++k) v[k] = 0.5 * (v[k] + velocity_next_[k]);
+  return s;
+}
+
+std::vector<ContactRecord> CentralDifference::contacts() {
+  // Re-evaluate at the current state without committing anything, recording contacts.
+  std::vector<ContactHistory> previous = history_;
+  ForceRequest req;
+  req.form = ShearForm::increment;
+  req.dt_s = 0.0;
+  req.history = previous.empty() ? nullptr : previous.data();
+  req.record_contacts = true;
+  ForceResult r;
+  ForceWorkspace ws;
+  evaluate_forces(scene_, state_.view(), list_, req, ws, r);
+  return r.contacts;
+}
+
+std::string CentralDifference::statistics() const {
+  std::ostringstream s;
+  s << "central-difference: steps " << step_ << ", force evaluations " << evaluations_ << ", contact list builds "
+    << list_.build_count << ", candidate slots " << list_.slots.size();
+  return s.str();
+}
+
+}  // namespace dem2d

@@ -1,0 +1,65 @@
+// Cundall's explicit central-difference scheme (Cundall & Strack 1979; the paper's stepper), with
+// velocities at half steps and positions at whole steps, rotation included:
+//
+//   F_n       = F(x_n, v_{n-1/2}, history_{n-1})       (the dashpot sees the lagged velocity)
+//   v_{n+1/2} = v_{n-1/2} + dt F_n / m,    omega likewise with the torque and I
+//   x_{n+1}   = x_n + dt v_{n+1/2},        theta likewise
+//
+// Start: F_0 = F(x_0, v_0) and v_{1/2} = v_0 + dt F_0 / (2m), which is exact for constant forces
+// (free fall: x_n = x_0 + v_0 t + g t^2 / 2). Fixed bodies move at their prescribed velocity.
+// History is committed once per step, after its force evaluation. Energy time levels:
+// energy_ledger.hpp.
+#pragma once
+
+#include <memory>
+
+#include "stepper.hpp"
+
+namespace dem2d {
+
+struct CentralDifferenceSettings {
+  double dt_s = 0.0;
+  double skin_m = 0.0;  // 0: default_skin(scene)
+  double (*load_scale)(const void* context, double time_s) = nullptr;  // null: 1
+  const void* load_context = nullptr;
+};
+
+class CentralDifference : public Stepper {
+ public:
+  CentralDifference(const Scene& scene, const BodyStateArray& initial, const CentralDifferenceSettings& settings);
+
+  void advance_to(std::uint64_t step) override;
+  std::uint64_t step() const override { return step_; }
+  LedgerRow row() const override { return row_; }
+  BodyStateArray synchronized_state() const override;
+  std::vector<ContactRecord> contacts() override;
+  std::string statistics() const override;
+
+  // For tests and the ARKODE comparison: the committed history and list.
+  const ContactList& contact_list() const { return list_; }
+
+ private:
+  void evaluate(bool startup);
+  void kick_drift();
+  double load_scale(double time_s) const;
+
+  const Scene& scene_;
+  CentralDifferenceSettings settings_;
+  BodyStateArray state_;             // x_n and v_{n-1/2}
+  std::vector<double> velocity_next_;  // v_{n+1/2}
+  std::vector<double> external_prev_;  // external generalized force at n-1 (loads; minus contact force on movers)
+  std::vector<double> external_now_;
+  ContactList list_;
+  std::vector<ContactHistory> history_;
+  ForceWorkspace workspace_;
+  ForceResult result_;
+  LedgerRow row_;
+  double damping_j_ = 0.0;
+  double slip_j_ = 0.0;
+  double external_j_ = 0.0;
+  double total0_j_ = 0.0;
+  std::uint64_t step_ = 0;
+  std::uint64_t evaluations_ = 0;
+};
+
+}  // namespace dem2d

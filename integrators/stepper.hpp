@@ -1,0 +1,44 @@
+// What the run driver needs of a time stepper. Steps are counted in units of run.dt: step n is the
+// time n * dt, whether the stepper takes fixed steps of dt (central difference, fixed-step ARKODE)
+// or its own adaptive steps between output times.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "contact_list.hpp"
+#include "energy_ledger.hpp"
+#include "force_evaluation.hpp"
+#include "scene.hpp"
+#include "state_layout.hpp"
+
+namespace dem2d {
+
+// A run that blew up: NaN or inf, an overlap beyond a radius, or runaway energy.
+struct BlowUp : std::runtime_error {
+  BlowUp(const std::string& what, std::uint64_t step_, std::uint32_t body_)
+      : std::runtime_error(what), step(step_), body(body_) {}
+  std::uint64_t step;
+  std::uint32_t body;
+};
+
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  // Integrate until time step * dt.
+  virtual void advance_to(std::uint64_t step) = 0;
+  virtual std::uint64_t step() const = 0;
+  // The ledger and monitors at the current step. energy_error is relative to step 0.
+  virtual LedgerRow row() const = 0;
+  // Positions and velocities at the same time level.
+  virtual BodyStateArray synchronized_state() const = 0;
+  // Active contacts at the current step (for pictures and VTK).
+  virtual std::vector<ContactRecord> contacts() = 0;
+  virtual std::string statistics() const = 0;
+};
+
+// Checks a row against the watchdog limits; throws BlowUp.
+void check_row(const LedgerRow& row, const Scene& scene);
+
+}  // namespace dem2d

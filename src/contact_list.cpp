@@ -1,0 +1,176 @@
+#include "contact_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact_law.hpp"
+#include "narrow_phase.hpp"
+
+namespace dem2d {
+
+namespace {
+
+double effective_mass(const Scene& scene, std::uint32_t a, std::uint32_t b) {
+  const Body& ba = scene.bodies[a];
+  if (b == kWallBody) return ba.mass_kg;
+  const Body& bb = scene.bodies[b];
+  if (ba.fixed) return bb.mass_kg;
+  if (bb.fixed) return ba.mass_kg;
+  return ba.mass_kg * bb.mass_kg / (ba.mass_kg + bb.mass_kg);
+}
+
+PlacedShape place_nominal(const Shape& s) {
+  // Slot counts depend only on kinds and vertex counts.
+  PlacedShape p;
+  p.kind = s.kind;
+  p.vertex_count = static_cast<int>(s.vertices.size());
+  return p;
+}
+
+}  // namespace
+
+Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t primitive, double margin_m) {
+  const PrimitiveRef& ref = scene.primitives[primitive];
+  const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
+  const Vec2 x = state.x(ref.body);
+  const double c = std::cos(state.theta(ref.body));
+  const double sn = std::sin(state.theta(ref.body));
+  Aabb box{{1e300, 1e300}, {-1e300, -1e300}};
+  auto add = [&](Vec2 local) {
+    const Vec2 w = x + rotate(local, c, sn);
+    box.lo.x = std::min(box.lo.x, w.x);
+    box.lo.y = std::min(box.lo.y, w.y);
+    box.hi.x = std::max(box.hi.x, w.x);
+    box.hi.y = std::max(box.hi.y, w.y);
+  };
+  switch (s.kind) {
+    case ShapeKind::circle:
+      add(s.p0);
+      break;
+    case ShapeKind::segment:
+      add(s.p0);
+      add(s.p1);
+      break;
+    case ShapeKind::polygon:
+      for (const Vec2& v : s.vertices) add(v);
+      break;
+  }
+  const double grow = s.radius_m + margin_m;
+  box.lo.x -= grow;
+  box.lo.y -= grow;
+  box.hi.x += grow;
+  box.hi.y += grow;
+  return box;
+}
+
+bool ContactList::needs_rebuild(const Scene& scene, const StateView& state) const {
+  if (reference_position_.size() != 3 * state.body_count) return true;
+  const double limit = 0.5 * skin_m;
+  for (std::size_t i = 0; i < state.body_count; ++i) {
+    const double dx = state.position[3 * i] - reference_position_[3 * i];
+    const double dy = state.position[3 * i + 1] - reference_position_[3 * i + 1];
+    const double dth = state.position[3 * i + 2] - reference_position_[3 * i + 2];
+    const double moved = std::sqrt(dx * dx + dy * dy) + std::abs(dth) * scene.bodies[i].bounding_radius_m;
+    if (moved > limit) return true;
+  }
+  return false;
+}
+
+void ContactList::build(const Scene& scene, const StateView& state, std::vector<std::int64_t>& previous_index) {
+  const std::vector<ContactSlot> old = std::move(slots);
+  slots.clear();
+  const std::uint32_t n_prim = static_cast<std::uint32_t>(scene.primitives.size());
+  const double margin = 0.5 * skin_m;
+  boxes_.resize(n_prim);
+  group_.resize(n_prim);
+  for (std::uint32_t p = 0; p < n_prim; ++p) {
+    boxes_[p] = primitive_box(scene, state, p, margin);
+    group_[p] = scene.primitives[p].body;
+  }
+  grid_.find_pairs(boxes_, group_, pairs_);
+
+  const Material& m = scene.material;
+  auto damping_of = [&](std::uint32_t a, std::uint32_t b, ContactSlot& slot) {
+    slot.effective_mass_kg = effective_mass(scene, a, b);
+    if (b == kWallBody) return;  // walls: frictionless, undamped
+    slot.normal_damping_n_s_m =
+        m.normal_damping_ratio >= 0.0
+            ? dashpot_from_ratio(m.normal_damping_ratio, slot.effective_mass_kg, m.normal_stiffness_n_m)
+            : m.normal_damping_n_s_m;
+    slot.shear_damping_n_s_m =
+        m.shear_damping_ratio >= 0.0
+            ? dashpot_from_ratio(m.shear_damping_ratio, slot.effective_mass_kg, m.shear_stiffness_n_m)
+            : m.shear_damping_n_s_m;
+  };
+
+  for (const auto& [pa, pb] : pairs_) {
+    const PrimitiveRef& ra = scene.primitives[pa];
+    const PrimitiveRef& rb = scene.primitives[pb];
+    if (scene.bodies[ra.body].fixed && scene.bodies[rb.body].fixed) continue;
+    const Shape& sa = scene.bodies[ra.body].shapes[ra.shape];
+    const Shape& sb = scene.bodies[rb.body].shapes[rb.shape];
+    const int count = contact_slot_count(place_nominal(sa), place_nominal(sb));
+    ContactSlot slot;
+    slot.key = {ra.body, ra.shape, rb.body, rb.shape, 0};
+    slot.primitive_a = pa;
+    slot.primitive_b = pb;
+    slot.slot_count = static_cast<std::uint32_t>(count);
+    damping_of(ra.body, rb.body, slot);
+    for (int k = 0; k < count; ++k) {
+      slot.key.slot = static_cast<std::uint32_t>(k);
+      slots.push_back(slot);
+    }
+  }
+  // Walls.
+  const Domain& d = scene.domain;
+  for (std::uint32_t p = 0; p < n_prim; ++p) {
+    const PrimitiveRef& r = scene.primitives[p];
+    if (scene.bodies[r.body].fixed) continue;
+    const Aabb& box = boxes_[p];
+    const bool near[4] = {box.lo.x <= d.xmin_m + margin, box.hi.x >= d.xmax_m - margin,
+                          box.lo.y <= d.ymin_m + margin, box.hi.y >= d.ymax_m - margin};
+    const Shape& s = scene.bodies[r.body].shapes[r.shape];
+    const int count = wall_slot_count(place_nominal(s));
+    for (std::uint32_t w = 0; w < 4; ++w) {
+      if (!near[w]) continue;
+      ContactSlot slot;
+      slot.key = {r.body, r.shape, kWallBody, w, 0};
+      slot.primitive_a = p;
+      slot.primitive_b = w;
+      slot.slot_count = static_cast<std::uint32_t>(count);
+      damping_of(r.body, kWallBody, slot);
+      for (int k = 0; k < count; ++k) {
+        slot.key.slot = static_cast<std::uint32_t>(k);
+        slots.push_back(slot);
+      }
+    }
+  }
+  std::stable_sort(slots.begin(), slots.end(),
+                   [](const ContactSlot& x, const ContactSlot& y) { return x.key < y.key; });
+
+  // Merge old and new keys (both sorted).
+  previous_index.assign(slots.size(), -1);
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    while (i < old.size() && old[i].key < slots[k].key) ++i;
+    if (i < old.size() && old[i].key == slots[k].key) previous_index[k] = static_cast<std::int64_t>(i);
+  }
+  reference_position_.assign(state.position, state.position + 3 * state.body_count);
+  ++build_count;
+}
+
+void ContactList::build(const Scene& scene, const StateView& state, std::vector<ContactHistory>& history) {
+  std::vector<std::int64_t> previous_index;
+  build(scene, state, previous_index);
+  remap_slots(history, previous_index, ContactHistory{});
+}
+
+double default_skin(const Scene& scene) {
+  double r_min = 1e300;
+  for (const PrimitiveRef& p : scene.primitives)
+    if (!scene.bodies[p.body].fixed) r_min = std::min(r_min, p.characteristic_radius_m);
+  if (r_min == 1e300) r_min = 1.0;
+  return 0.1 * r_min;
+}
+
+}  // namespace dem2d

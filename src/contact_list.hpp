@@ -1,0 +1,96 @@
+// Candidate contact slots with a skin (a Verlet list), and the per-contact history they carry.
+//
+// Every primitive pair whose boxes come within the skin gets the fixed slots the narrow phase
+// defines for its kinds (narrow_phase.hpp); so does every primitive near a wall. Slots are keyed
+// by (body, shape, body, shape, slot) and kept sorted by key, so history is remapped by a merge when
+// the list is rebuilt: no hash map on the hot path. The list is rebuilt only when some body has moved
+// (translation plus rotation times its bounding radius) by more than half the skin since the last
+// build, which guarantees that no pair closer than zero was missed.
+//
+// The ARKODE adapter gives each slot one state component (its shear displacement), so the ODE size
+// changes only when this list is rebuilt.
+#pragma once
+
+#include <cstdint>
+#include <tuple>
+#include <vector>
+
+#include "cell_grid.hpp"
+#include "scene.hpp"
+#include "state_layout.hpp"
+
+namespace dem2d {
+
+inline constexpr std::uint32_t kWallBody = 0xFFFFFFFFu;
+
+struct ContactKey {
+  std::uint32_t body_a = 0;
+  std::uint32_t shape_a = 0;
+  std::uint32_t body_b = 0;   // kWallBody for a wall
+  std::uint32_t shape_b = 0;  // wall index (left, right, bottom, top) for a wall
+  std::uint32_t slot = 0;
+
+  auto tie() const { return std::tie(body_a, shape_a, body_b, shape_b, slot); }
+  bool operator<(const ContactKey& o) const { return tie() < o.tie(); }
+  bool operator==(const ContactKey& o) const { return tie() == o.tie(); }
+  bool is_wall() const { return body_b == kWallBody; }
+};
+
+struct ContactSlot {
+  ContactKey key;
+  std::uint32_t primitive_a = 0;
+  std::uint32_t primitive_b = 0;  // wall index for walls
+  std::uint32_t slot_count = 1;   // slots of this primitive pair; the group starts at slot 0
+  double normal_damping_n_s_m = 0.0;
+  double shear_damping_n_s_m = 0.0;
+  double effective_mass_kg = 0.0;
+};
+
+// What a stepper commits once per accepted step, per slot. Besides the shear spring displacement it
+// keeps the forces of the last committed step, for the trapezoidal ledger of the central-difference
+// stepper (energy_ledger.hpp).
+struct ContactHistory {
+  double shear_displacement_m = 0.0;
+  double normal_damping_force_n = 0.0;
+  double shear_damping_force_n = 0.0;
+  double shear_spring_force_n = 0.0;
+};
+
+class ContactList {
+ public:
+  std::vector<ContactSlot> slots;
+  double skin_m = 0.0;
+  std::uint64_t build_count = 0;
+
+  // Rebuilds the slots around the given state. previous_index[k] is the index the new slot k had
+  // before (or -1 when it is new), for remapping any per-slot array.
+  void build(const Scene& scene, const StateView& state, std::vector<std::int64_t>& previous_index);
+  // Convenience: build and remap one history array.
+  void build(const Scene& scene, const StateView& state, std::vector<ContactHistory>& history);
+
+  bool needs_rebuild(const Scene& scene, const StateView& state) const;
+
+ private:
+  std::vector<double> reference_position_;  // 3N at the last build
+  CellGrid grid_;
+  std::vector<Aabb> boxes_;
+  std::vector<std::uint32_t> group_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
+};
+
+// Axis-aligned box of a primitive at the given state, expanded by margin on every side.
+Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t primitive, double margin_m);
+
+// Remaps a per-slot array after a rebuild: new[k] = old[previous_index[k]] or fill.
+template <typename T>
+void remap_slots(std::vector<T>& values, const std::vector<std::int64_t>& previous_index, const T& fill) {
+  std::vector<T> out(previous_index.size(), fill);
+  for (std::size_t k = 0; k < previous_index.size(); ++k)
+    if (previous_index[k] >= 0) out[k] = values[static_cast<std::size_t>(previous_index[k])];
+  values.swap(out);
+}
+
+// Default skin: a tenth of the smallest characteristic radius of the free bodies' primitives.
+double default_skin(const Scene& scene);
+
+}  // namespace dem2d

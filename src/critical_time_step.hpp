@@ -1,0 +1,32 @@
+// The critical time step of the explicit schemes from stiffness, damping, and the smallest mass and
+// inertia (Kim et al. sec. 2; PFC; VERIFICATION.md sec. 2).
+//
+// For each free body (mass m, inertia I, bounding radius R) three contact modes are checked, each
+// against an identical partner:
+//   normal           omega^2 = kn (1/m + 1/m) = 2 kn / m,           zeta = cn / (2 sqrt(m kn / 2))
+//   wall             omega^2 = k_wall / m                            (undamped)
+//   shear-rotation   omega^2 = ks (2/m + 2 R^2 / I)   (= 6 ks / m for discs, VERIFICATION sec. 2)
+// and dt_crit = min over modes of 2 (sqrt(1 + zeta^2) - zeta) / omega, the limit of central
+// difference with a lagged dashpot (2 / omega when undamped). In a dense assembly the highest
+// frequency is larger than a single contact's, which run.dt_factor (default 0.1) allows for.
+#pragma once
+
+#include <string>
+
+#include "scene.hpp"
+
+namespace dem2d {
+
+struct CriticalTimeStep {
+  double dt_s = 0.0;
+  double omega_rad_s = 0.0;  // of the limiting mode
+  double zeta = 0.0;         // of the limiting mode
+  std::string mode;          // "normal", "wall", "shear-rotation" or "none"
+};
+
+// 2 (sqrt(1 + zeta^2) - zeta): omega * dt limit of central difference with a lagged dashpot.
+double central_difference_stability_limit(double zeta);
+
+CriticalTimeStep critical_time_step(const Scene& scene);
+
+}  // namespace dem2d

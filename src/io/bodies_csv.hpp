@@ -1,0 +1,41 @@
+// The bodies file: CSV with a header line naming the columns
+//
+//   body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque
+//
+// (any order; body, shape, x, y are required, the others may be left out). Rows with the same body
+// id form one rigid body, in the order of their first row.
+//   circle   x, y (centre), radius
+//   segment  x, y to x2, y2, thickness (empty: length / 10, as in the paper); a capsule
+//   polygon  one row per vertex (x, y), in ring order, counter-clockwise or clockwise; convex;
+//            radius on the first row is the rounding radius (empty: material.polygon_rounding)
+// Circles and segments in one body make a clump; a polygon body holds only its ring.
+// Body-level fields come from the body's first row: vx, vy (m/s), omega (rad/s), fixed (0 or 1),
+// fx, fy (N per m), torque (N m per m). A fixed body with a velocity moves at that velocity.
+// Empty cells take defaults (0).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "body.hpp"
+#include "material.hpp"
+#include "state_layout.hpp"
+
+namespace dem2d {
+
+struct Scene;
+
+struct BodiesFile {
+  std::vector<Body> bodies;
+  std::vector<BodyInitial> initial;
+};
+
+// Throws InputError naming the file, line and column.
+BodiesFile read_bodies_csv(const std::string& path, const Material& material);
+BodiesFile parse_bodies_csv(const std::string& text, const Material& material, const std::string& name = "bodies");
+
+// The bodies at the given state, world frame, in the input format (a run can continue from it).
+void write_bodies_csv(const std::string& path, const Scene& scene, const BodyStateArray& state);
+std::string bodies_csv_text(const Scene& scene, const BodyStateArray& state);
+
+}  // namespace dem2d

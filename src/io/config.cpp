@@ -1,0 +1,378 @@
+#include "config.hpp"
+
+#include <algorithm>
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "input_error.hpp"
+
+namespace po = boost::program_options;
+
+namespace dem2d {
+
+const std::vector<ConfigKey>& config_keys() {
+  static const std::vector<ConfigKey> keys = {
+      {"run.mode", "compute", "", "compute (given bodies) or generate (random discs to a void ratio, then relax)"},
+      {"run.integrator", "central-difference", "", "central-difference or arkode"},
+      {"run.dt", "0", "s", "time step; 0 takes run.dt_factor times the critical step"},
+      {"run.dt_factor", "0.1", "", "dt as a fraction of the critical step, in (0, 1] unless allow_unstable"},
+      {"run.critical_dt", "contact", "", "basis of dt_factor: contact (single-contact estimate) or assembly (Lanczos on the assembly)"},
+      {"run.steps", "0", "", "number of steps (or give run.t_end)"},
+      {"run.t_end", "0", "s", "end time; used when run.steps is 0"},
+      {"run.output", "out/run", "", "output directory"},
+      {"run.output_every", "100", "steps", "history.csv row interval"},
+      {"run.seed", "1", "", "seed of the random generator (generation mode)"},
+      {"run.allow_unstable", "false", "", "allow dt above the critical step"},
+      {"run.overwrite", "false", "", "allow writing into an existing, non-empty output directory"},
+      {"run.skin", "0", "m", "contact-list skin; 0: a tenth of the smallest free primitive radius"},
+      {"run.progress", "auto", "", "progress line: auto (in place on a terminal, periodic otherwise), on, off"},
+      {"run.max_energy_error", "0", "", "stop (exit 3) when |energy_error| exceeds this fraction of the energy turnover; 0: off"},
+      {"run.threads", "0", "", "OpenMP threads; 0: all cores"},
+      {"domain.xmin", "0", "m", "left wall"},
+      {"domain.xmax", "1", "m", "right wall"},
+      {"domain.ymin", "0", "m", "bottom wall"},
+      {"domain.ymax", "1", "m", "top wall"},
+      {"gravity.x", "0", "m/s^2", "gravity, x"},
+      {"gravity.y", "-9.81", "m/s^2", "gravity, y"},
+      {"material.density", "2650", "kg/m^3", "density (mass = density * area * 1 m)"},
+      {"material.normal_stiffness", "1e8", "N/m", "kn, per m thickness"},
+      {"material.shear_stiffness", "5e7", "N/m", "ks, per m thickness"},
+      {"material.normal_damping", "0", "N s/m", "cn, normal dashpot coefficient"},
+      {"material.normal_damping_ratio", "", "", "zeta_n >= 0 of the contact's effective mass (instead of normal_damping)"},
+      {"material.shear_damping", "0", "N s/m", "cs, shear dashpot coefficient"},
+      {"material.shear_damping_ratio", "", "", "zeta_s >= 0 (instead of shear_damping)"},
+      {"material.friction_angle", "30", "deg", "Coulomb friction angle in [0, 90)"},
+      {"material.clip_tension", "true", "", "clip the total normal force at zero (the dashpot never pulls)"},
+      {"material.wall_stiffness", "0", "N/m", "stiffness of the domain walls; 0: normal_stiffness"},
+      {"material.polygon_rounding", "0", "m", "rounding radius of polygons; 0: 1% of each polygon's size"},
+      {"bodies.file", "", "", "bodies CSV (compute mode); relative to the config file"},
+      {"generate.rmin", "0", "m", "smallest disc radius"},
+      {"generate.rmax", "0", "m", "largest disc radius"},
+      {"generate.void_ratio", "0.2", "", "target 2-D void ratio e = void area / solid area"},
+      {"generate.relax_steps", "10000", "", "relaxation steps after placement"},
+      {"generate.snapshots", "0,500", "steps", "steps at which generation.csv rows and bodies files are written"},
+      {"generate.max_overlap_ratio", "0.005", "", "largest overlap / radius that counts as relaxed"},
+      {"arkode.table", "classic-rk4", "", "Butcher table: a SUNDIALS ERK name or forward-euler, explicit-midpoint, classic-rk4, ssprk3"},
+      {"arkode.adaptive", "false", "", "error-controlled steps (true) or fixed steps of run.dt (false)"},
+      {"arkode.rtol", "1e-6", "", "relative tolerance (adaptive)"},
+      {"arkode.atol", "1e-9", "", "absolute tolerance (adaptive)"},
+      {"arkode.max_step", "0", "s", "largest adaptive step; 0: no limit"},
+      {"arkode.events", "false", "", "root finding at contact onset and separation"},
+  };
+  return keys;
+}
+
+namespace {
+
+po::options_description make_options() {
+  po::options_description desc("configuration keys (INI [section] key = value, or --section.key=value)");
+  for (const ConfigKey& k : config_keys()) desc.add_options()(k.name.c_str(), po::value<std::string>(), k.description.c_str());
+  return desc;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    prev.swap(cur);
+  }
+  return prev[b.size()];
+}
+
+[[noreturn]] void unknown_key(const std::string& key, const std::string& where) {
+  std::string best;
+  std::size_t best_d = 1000;
+  for (const ConfigKey& k : config_keys()) {
+    const std::size_t d = edit_distance(key, k.name);
+    if (d < best_d) {
+      best_d = d;
+      best = k.name;
+    }
+  }
+  std::ostringstream s;
+  s << "unknown key '" << key << "'" << where;
+  if (best_d <= 3) s << "; did you mean '" << best << "'?";
+  s << " (dem2d --help lists every key)";
+  throw InputError(s.str());
+}
+
+class Values {
+ public:
+  explicit Values(const po::variables_map& vm) : vm_(vm) {
+    for (const ConfigKey& k : config_keys()) defaults_[k.name] = k.default_value;
+  }
+  bool given(const std::string& key) const { return vm_.count(key) > 0; }
+  std::string str(const std::string& key) const {
+    return given(key) ? vm_[key].as<std::string>() : defaults_.at(key);
+  }
+  double number(const std::string& key) const {
+    const std::string s = str(key);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &used);
+    } catch (...) {
+      refuse(key, "'" + s + "'", "a number is required");
+    }
+    if (used != s.size()) refuse(key, "'" + s + "'", "a number is required");
+    if (!std::isfinite(v)) refuse(key, s, "a finite number is required");
+    return v;
+  }
+  std::uint64_t count(const std::string& key) const {
+    const std::string s = str(key);
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
+      refuse(key, "'" + s + "'", "a whole number >= 0 is required");
+    try {
+      return std::stoull(s);
+    } catch (...) {
+      refuse(key, s, "a whole number below 2^64 is required");
+    }
+  }
+  bool flag(const std::string& key) const {
+    std::string s = str(key);
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
+    if (s == "false" || s == "0" || s == "no" || s == "off") return false;
+    refuse(key, "'" + str(key) + "'", "true or false");
+  }
+  std::vector<std::uint64_t> list(const std::string& key) const {
+    std::vector<std::uint64_t> out;
+    std::stringstream ss(str(key));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      item.erase(0, item.find_first_not_of(" \t"));
+      item.erase(item.find_last_not_of(" \t") + 1);
+      if (item.empty()) continue;
+      if (item.find_first_not_of("0123456789") != std::string::npos)
+        refuse(key, "'" + str(key) + "'", "a comma-separated list of whole numbers");
+      out.push_back(std::stoull(item));
+    }
+    return out;
+  }
+
+ private:
+  const po::variables_map& vm_;
+  std::map<std::string, std::string> defaults_;
+};
+
+RunConfig from_values(const Values& v) {
+  RunConfig c;
+  c.mode = v.str("run.mode");
+  c.integrator = v.str("run.integrator");
+  c.dt_s = v.number("run.dt");
+  c.dt_factor = v.number("run.dt_factor");
+  c.critical_dt = v.str("run.critical_dt");
+  c.steps = v.count("run.steps");
+  c.t_end_s = v.number("run.t_end");
+  c.output_dir = v.str("run.output");
+  c.output_every = v.count("run.output_every");
+  c.seed = v.count("run.seed");
+  c.allow_unstable = v.flag("run.allow_unstable");
+  c.overwrite = v.flag("run.overwrite");
+  c.skin_m = v.number("run.skin");
+  c.progress = v.str("run.progress");
+  c.max_energy_error = v.number("run.max_energy_error");
+  const double threads = v.number("run.threads");
+  if (threads < 0 || threads > 4096 || threads != std::floor(threads)) refuse("run.threads", threads, "a whole number in [0, 4096]");
+  c.threads = static_cast<int>(threads);
+  c.domain.xmin_m = v.number("domain.xmin");
+  c.domain.xmax_m = v.number("domain.xmax");
+  c.domain.ymin_m = v.number("domain.ymin");
+  c.domain.ymax_m = v.number("domain.ymax");
+  c.gravity_m_s2 = {v.number("gravity.x"), v.number("gravity.y")};
+  Material& m = c.material;
+  m.density_kg_m3 = v.number("material.density");
+  m.normal_stiffness_n_m = v.number("material.normal_stiffness");
+  m.shear_stiffness_n_m = v.number("material.shear_stiffness");
+  m.normal_damping_n_s_m = v.number("material.normal_damping");
+  m.shear_damping_n_s_m = v.number("material.shear_damping");
+  if (v.given("material.normal_damping_ratio")) {
+    if (v.given("material.normal_damping"))
+      throw InputError("material.normal_damping and material.normal_damping_ratio are both given: give one");
+    m.normal_damping_ratio = v.number("material.normal_damping_ratio");
+    if (m.normal_damping_ratio < 0.0) refuse("material.normal_damping_ratio", m.normal_damping_ratio, "a damping ratio >= 0");
+  }
+  if (v.given("material.shear_damping_ratio")) {
+    if (v.given("material.shear_damping"))
+      throw InputError("material.shear_damping and material.shear_damping_ratio are both given: give one");
+    m.shear_damping_ratio = v.number("material.shear_damping_ratio");
+    if (m.shear_damping_ratio < 0.0) refuse("material.shear_damping_ratio", m.shear_damping_ratio, "a damping ratio >= 0");
+  }
+  m.friction_angle_deg = v.number("material.friction_angle");
+  m.clip_tension = v.flag("material.clip_tension");
+  m.wall_stiffness_n_m = v.number("material.wall_stiffness");
+  m.polygon_rounding_m = v.number("material.polygon_rounding");
+  c.bodies_file = v.str("bodies.file");
+  GenerateConfig& g = c.generate;
+  g.rmin_m = v.number("generate.rmin");
+  g.rmax_m = v.number("generate.rmax");
+  g.void_ratio = v.number("generate.void_ratio");
+  g.relax_steps = v.count("generate.relax_steps");
+  g.snapshots = v.list("generate.snapshots");
+  g.max_overlap_ratio = v.number("generate.max_overlap_ratio");
+  ArkodeConfig& a = c.arkode;
+  a.table = v.str("arkode.table");
+  a.adaptive = v.flag("arkode.adaptive");
+  a.rtol = v.number("arkode.rtol");
+  a.atol = v.number("arkode.atol");
+  a.max_step_s = v.number("arkode.max_step");
+  a.events = v.flag("arkode.events");
+  if (c.steps == 0 && c.t_end_s <= 0.0 && !(c.mode == "generate"))
+    throw InputError("run.steps = 0 and run.t_end = 0: give the number of steps (run.steps) or the end time (run.t_end > 0)");
+  return c;
+}
+
+void parse_ini(std::istream& in, const po::options_description& desc, po::variables_map& vm, const std::string& where) {
+  try {
+    po::store(po::parse_config_file(in, desc, false), vm);
+  } catch (const po::unknown_option& e) {
+    unknown_key(e.get_option_name(), where);
+  } catch (const po::multiple_occurrences& e) {
+    throw InputError(std::string("a key is given twice") + where + ": " + e.what());
+  } catch (const po::error& e) {
+    throw InputError(std::string("cannot read the configuration") + where + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+std::string help_text() {
+  std::ostringstream s;
+  s << "usage: dem2d CONFIG.ini [--section.key=value ...] [--restart CHECKPOINT]\n\n"
+    << "Two-dimensional DEM of discs, segments, polygons and clumps (see README.md).\n"
+    << "Exit codes: 0 success, 2 bad input, 3 the run blew up.\n\n"
+    << "Keys (default, unit):\n";
+  std::string section;
+  for (const ConfigKey& k : config_keys()) {
+    const std::string sec = k.name.substr(0, k.name.find('.'));
+    if (sec != section) {
+      s << "\n[" << sec << "]\n";
+      section = sec;
+    }
+    std::string head = "  " + k.name.substr(k.name.find('.') + 1) + " = " + (k.default_value.empty() ? "(unset)" : k.default_value);
+    if (!k.unit.empty()) head += " " + k.unit;
+    s << head;
+    if (head.size() < 40) s << std::string(40 - head.size(), ' ');
+    else s << "\n" << std::string(40, ' ');
+    s << k.description << "\n";
+  }
+  s << "\narkode.table names:\n";
+  return s.str();
+}
+
+RunConfig parse_config_text(const std::string& ini_text, const std::vector<std::string>& overrides) {
+  const po::options_description desc = make_options();
+  po::variables_map vm;
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos) throw InputError("override '" + o + "' is not of the form section.key=value");
+    const std::string key = o.substr(0, eq);
+    if (std::none_of(config_keys().begin(), config_keys().end(), [&](const ConfigKey& k) { return k.name == key; }))
+      unknown_key(key, " on the command line");
+    if (vm.count(key)) throw InputError("override of '" + key + "' is given twice");
+    vm.insert({key, po::variable_value(o.substr(eq + 1), false)});
+  }
+  std::istringstream in(ini_text);
+  parse_ini(in, desc, vm, "");
+  po::notify(vm);
+  RunConfig c = from_values(Values(vm));
+  validate(c);
+  return c;
+}
+
+bool parse_command_line(int argc, const char* const* argv, RunConfig& config, std::string& help,
+                        std::string* restart_path) {
+  std::vector<std::string> overrides;
+  std::string config_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      help = help_text();
+      return false;
+    }
+    if (a == "--restart") {
+      if (i + 1 >= argc) throw InputError("--restart needs a checkpoint path");
+      if (!restart_path) throw InputError("--restart is not supported by this program");
+      *restart_path = argv[++i];
+      continue;
+    }
+    if (a.rfind("--restart=", 0) == 0) {
+      if (!restart_path) throw InputError("--restart is not supported by this program");
+      *restart_path = a.substr(10);
+      continue;
+    }
+    if (a.rfind("--", 0) == 0) {
+      overrides.push_back(a.substr(2));
+      continue;
+    }
+    if (!config_path.empty())
+      throw InputError("more than one config file on the command line: '" + config_path + "' and '" + a + "'");
+    config_path = a;
+  }
+  if (config_path.empty()) throw InputError("no config file given (usage: dem2d CONFIG.ini [--section.key=value ...]; --help lists every key)");
+  std::ifstream in(config_path);
+  if (!in) throw InputError("cannot open the config file '" + config_path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const std::string& o : overrides)
+    if (o.find('=') == std::string::npos) throw InputError("command-line option '--" + o + "' is not of the form --section.key=value");
+  try {
+    config = parse_config_text(text.str(), overrides);
+  } catch (const InputError& e) {
+    throw InputError(config_path + ": " + e.what());
+  }
+  config.config_path = config_path;
+  return true;
+}
+
+void validate(const RunConfig& c) {
+  if (c.mode != "compute" && c.mode != "generate") refuse("run.mode", c.mode, "compute or generate");
+  if (c.integrator != "central-difference" && c.integrator != "arkode")
+    refuse("run.integrator", c.integrator, "central-difference or arkode");
+  if (c.dt_s < 0.0) refuse("run.dt", c.dt_s, "dt > 0 (or 0 to use run.dt_factor)");
+  if (!(c.dt_factor > 0.0)) refuse("run.dt_factor", c.dt_factor, "a fraction > 0 of the critical step");
+  if (c.dt_factor > 1.0 && !c.allow_unstable)
+    refuse("run.dt_factor", c.dt_factor, "at most 1 (the critical step) unless run.allow_unstable = true");
+  if (c.critical_dt != "contact" && c.critical_dt != "assembly") refuse("run.critical_dt", c.critical_dt, "contact or assembly");
+  if (c.t_end_s < 0.0) refuse("run.t_end", c.t_end_s, "t_end >= 0");
+  if (c.output_every == 0) refuse("run.output_every", 0, "at least 1");
+  if (c.output_dir.empty()) refuse("run.output", "''", "a directory path");
+  if (c.skin_m < 0.0) refuse("run.skin", c.skin_m, "skin >= 0 m");
+  if (c.progress != "auto" && c.progress != "on" && c.progress != "off") refuse("run.progress", c.progress, "auto, on or off");
+  if (c.max_energy_error < 0.0) refuse("run.max_energy_error", c.max_energy_error, ">= 0 (0: off)");
+  if (!(c.domain.xmin_m < c.domain.xmax_m))
+    throw InputError("domain.xmin = " + std::to_string(c.domain.xmin_m) + " must be below domain.xmax = " + std::to_string(c.domain.xmax_m));
+  if (!(c.domain.ymin_m < c.domain.ymax_m))
+    throw InputError("domain.ymin = " + std::to_string(c.domain.ymin_m) + " must be below domain.ymax = " + std::to_string(c.domain.ymax_m));
+  const Material& m = c.material;
+  if (!(m.density_kg_m3 > 0.0)) refuse("material.density", m.density_kg_m3, "density > 0 kg/m^3");
+  if (!(m.normal_stiffness_n_m > 0.0)) refuse("material.normal_stiffness", m.normal_stiffness_n_m, "stiffness > 0 N/m");
+  if (m.shear_stiffness_n_m < 0.0) refuse("material.shear_stiffness", m.shear_stiffness_n_m, "stiffness >= 0 N/m");
+  if (m.normal_damping_n_s_m < 0.0) refuse("material.normal_damping", m.normal_damping_n_s_m, "a coefficient >= 0 N s/m");
+  if (m.shear_damping_n_s_m < 0.0) refuse("material.shear_damping", m.shear_damping_n_s_m, "a coefficient >= 0 N s/m");
+  if (!(m.friction_angle_deg >= 0.0 && m.friction_angle_deg < 90.0))
+    refuse("material.friction_angle", m.friction_angle_deg, "an angle in [0, 90) degrees");
+  if (m.wall_stiffness_n_m < 0.0) refuse("material.wall_stiffness", m.wall_stiffness_n_m, "stiffness >= 0 N/m (0: normal_stiffness)");
+  if (m.polygon_rounding_m < 0.0) refuse("material.polygon_rounding", m.polygon_rounding_m, ">= 0 m");
+  if (c.mode == "compute" && c.bodies_file.empty()) throw InputError("bodies.file is not given: compute mode needs a bodies CSV");
+  if (c.mode == "generate") {
+    const GenerateConfig& g = c.generate;
+    if (!(g.rmin_m > 0.0)) refuse("generate.rmin", g.rmin_m, "a radius > 0 m");
+    if (!(g.rmax_m > 0.0)) refuse("generate.rmax", g.rmax_m, "a radius > 0 m");
+    if (g.rmin_m > g.rmax_m)
+      throw InputError("generate.rmin = " + std::to_string(g.rmin_m) + " is above generate.rmax = " + std::to_string(g.rmax_m) + ": need rmin <= rmax");
+    if (!(g.max_overlap_ratio > 0.0)) refuse("generate.max_overlap_ratio", g.max_overlap_ratio, "> 0");
+  }
+  const ArkodeConfig& a = c.arkode;
+  if (!(a.rtol > 0.0 && a.rtol < 1.0)) refuse("arkode.rtol", a.rtol, "a relative tolerance in (0, 1)");
+  if (!(a.atol > 0.0)) refuse("arkode.atol", a.atol, "an absolute tolerance > 0");
+  if (a.max_step_s < 0.0) refuse("arkode.max_step", a.max_step_s, ">= 0 s (0: no limit)");
+}
+
+}  // namespace dem2d

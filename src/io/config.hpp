@@ -1,0 +1,87 @@
+// The run configuration: one INI file (Boost.Program_options) plus --section.key=value overrides on
+// the command line, validated once, up front. Every key, its default and unit: config_keys() and
+// `dem2d --help`, and the README's table.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "domain.hpp"
+#include "material.hpp"
+#include "vec2.hpp"
+
+namespace dem2d {
+
+struct GenerateConfig {
+  double rmin_m = 0.0;
+  double rmax_m = 0.0;
+  double void_ratio = 0.2;
+  std::uint64_t relax_steps = 10000;
+  std::vector<std::uint64_t> snapshots;  // steps at which overlaps are recorded and bodies written
+  double max_overlap_ratio = 0.005;      // what counts as relaxed
+};
+
+struct ArkodeConfig {
+  std::string table = "classic-rk4";
+  bool adaptive = false;
+  double rtol = 1e-6;
+  double atol = 1e-9;
+  double max_step_s = 0.0;  // 0: no limit
+  bool events = false;
+};
+
+struct RunConfig {
+  // [run]
+  std::string mode = "compute";
+  std::string integrator = "central-difference";
+  double dt_s = 0.0;  // 0: dt_factor * critical step
+  double dt_factor = 0.1;
+  std::uint64_t steps = 0;
+  double t_end_s = 0.0;
+  std::string output_dir = "out/run";
+  std::uint64_t output_every = 100;
+  std::uint64_t seed = 1;
+  bool allow_unstable = false;
+  bool overwrite = false;
+  double skin_m = 0.0;
+  std::string progress = "auto";
+  double max_energy_error = 0.0;  // relative to the energy turnover; 0: off
+  int threads = 0;
+  std::string critical_dt = "contact";
+  // [domain], [gravity], [material]
+  Domain domain;
+  Vec2 gravity_m_s2{0.0, -9.81};
+  Material material;
+  // [bodies]
+  std::string bodies_file;
+  GenerateConfig generate;
+  ArkodeConfig arkode;
+  // Where the config came from, for messages and for resolving relative paths.
+  std::string config_path;
+};
+
+struct ConfigKey {
+  std::string name;        // section.key
+  std::string default_value;
+  std::string unit;
+  std::string description;
+};
+
+// Every key the program knows.
+const std::vector<ConfigKey>& config_keys();
+
+// Parses argv (argv[1] the config file unless it starts with --). Throws InputError. Returns false
+// when --help was asked for (the help text is then in help_text).
+bool parse_command_line(int argc, const char* const* argv, RunConfig& config, std::string& help_text,
+                        std::string* restart_path = nullptr);
+
+// Parses an INI text with optional overrides ("section.key=value"), for tests and studies.
+RunConfig parse_config_text(const std::string& ini_text, const std::vector<std::string>& overrides = {});
+
+// Range and consistency checks; throws InputError naming the key, the value and what is allowed.
+void validate(const RunConfig& config);
+
+std::string help_text();
+
+}  // namespace dem2d

@@ -1,0 +1,76 @@
+// Small scene builders shared by the physics tests.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "central_difference.hpp"
+#include "scene.hpp"
+#include "state_layout.hpp"
+
+namespace dem2d::testing {
+
+struct SceneBuilder {
+  Scene scene;
+  std::vector<double> x, y, th, vx, vy, om;
+
+  // Adds a body made of world-frame shapes; returns its index.
+  std::size_t add(std::vector<Shape> shapes, Vec2 velocity = {}, double omega = 0.0, bool fixed = false) {
+    Vec2 centroid;
+    Body b = make_body(std::move(shapes), scene.material.density_kg_m3, centroid);
+    b.user_id = static_cast<std::int64_t>(scene.bodies.size()) + 1;
+    b.fixed = fixed;
+    if (fixed) {
+      b.prescribed_velocity_m_s = velocity;
+      b.prescribed_omega_rad_s = omega;
+    }
+    scene.bodies.push_back(std::move(b));
+    x.push_back(centroid.x);
+    y.push_back(centroid.y);
+    th.push_back(0.0);
+    vx.push_back(velocity.x);
+    vy.push_back(velocity.y);
+    om.push_back(omega);
+    return scene.bodies.size() - 1;
+  }
+  std::size_t disc(Vec2 c, double r, Vec2 velocity = {}, double omega = 0.0) {
+    Shape s;
+    s.kind = ShapeKind::circle;
+    s.p0 = c;
+    s.radius_m = r;
+    return add({s}, velocity, omega);
+  }
+  std::size_t fixed_segment(Vec2 a, Vec2 b, double thickness) {
+    Shape s;
+    s.kind = ShapeKind::segment;
+    s.p0 = a;
+    s.p1 = b;
+    s.radius_m = 0.5 * thickness;
+    return add({s}, {}, 0.0, true);
+  }
+  BodyStateArray state() const {
+    BodyStateArray s;
+    s.resize(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      s.position()[3 * i] = x[i];
+      s.position()[3 * i + 1] = y[i];
+      s.position()[3 * i + 2] = th[i];
+      s.velocity()[3 * i] = vx[i];
+      s.velocity()[3 * i + 1] = vy[i];
+      s.velocity()[3 * i + 2] = om[i];
+    }
+    return s;
+  }
+  Scene& finalize() {
+    scene.finalize();
+    return scene;
+  }
+};
+
+inline std::unique_ptr<CentralDifference> central_difference(const Scene& scene, const BodyStateArray& s, double dt) {
+  CentralDifferenceSettings settings;
+  settings.dt_s = dt;
+  return std::make_unique<CentralDifference>(scene, s, settings);
+}
+
+}  // namespace dem2d::testing
