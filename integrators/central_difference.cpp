@@ -26,6 +26,8 @@ CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& i
   list_.skin_m = settings_.skin_m > 0.0 ? settings_.skin_m : default_skin(scene_);
   const std::size_t n = state_.body_count;
   velocity_next_.assign(3 * n, 0.0);
+  acceleration_prev_.assign(3 * n, 0.0);
+  dashpot_velocity_.assign(3 * n, 0.0);
   external_prev_.assign(3 * n, 0.0);
   external_now_.assign(3 * n, 0.0);
   // Fixed bodies move at their prescribed velocity whatever the file said.
@@ -55,6 +57,11 @@ void CentralDifference::evaluate(bool startup) {
   req.dt_s = startup ? 0.0 : dt;
   req.history = history_.empty() ? nullptr : history_.data();
   req.load_scale = load_scale(time);
+  if (settings_.dashpot == DashpotVelocity::extrapolated && !startup) {
+    const double* vh = state_.velocity();
+    for (std::size_t k = 0; k < dashpot_velocity_.size(); ++k) dashpot_velocity_[k] = vh[k] + 0.5 * dt * acceleration_prev_[k];
+    req.dashpot_velocity = dashpot_velocity_.data();
+  }
   evaluate_forces(scene_, view, list_, req, workspace_, result_);
   ++evaluations_;
   history_.swap(result_.new_history);
@@ -84,6 +91,9 @@ void CentralDifference::evaluate(bool startup) {
       e[2] = req.load_scale * b.external_torque_n_m;
       const double inv_m = 1.0 / b.mass_kg;
       const double inv_i = b.inertia_kg_m2 > 0.0 ? 1.0 / b.inertia_kg_m2 : 0.0;
+      acceleration_prev_[3 * i] = f[3 * i] * inv_m;
+      acceleration_prev_[3 * i + 1] = f[3 * i + 1] * inv_m;
+      acceleration_prev_[3 * i + 2] = f[3 * i + 2] * inv_i;
       velocity_next_[3 * i] = v[3 * i] + kick * f[3 * i] * inv_m;
       velocity_next_[3 * i + 1] = v[3 * i + 1] + kick * f[3 * i + 1] * inv_m;
       velocity_next_[3 * i + 2] = v[3 * i + 2] + kick * f[3 * i + 2] * inv_i;

@@ -1,7 +1,9 @@
 // Cundall's explicit central-difference scheme (Cundall & Strack 1979; the paper's stepper), with
 // velocities at half steps and positions at whole steps, rotation included:
 //
-//   F_n       = F(x_n, v_{n-1/2}, history_{n-1})       (the dashpot sees the lagged velocity)
+//   F_n       = F(x_n, v*, history_{n-1}), v* = v_{n-1/2} (lagged dashpot, Cundall / PFC) or
+//               v_{n-1/2} + dt a_{n-1} / 2 (extrapolated, default: second order in the dashpot);
+//               displacement increments always use v_{n-1/2} dt = x_n - x_{n-1}
 //   v_{n+1/2} = v_{n-1/2} + dt F_n / m,    omega likewise with the torque and I
 //   x_{n+1}   = x_n + dt v_{n+1/2},        theta likewise
 //
@@ -13,6 +15,7 @@
 
 #include <memory>
 
+#include "critical_time_step.hpp"
 #include "stepper.hpp"
 
 namespace dem2d {
@@ -20,6 +23,7 @@ namespace dem2d {
 struct CentralDifferenceSettings {
   double dt_s = 0.0;
   double skin_m = 0.0;  // 0: default_skin(scene)
+  DashpotVelocity dashpot = DashpotVelocity::extrapolated;
   double (*load_scale)(const void* context, double time_s) = nullptr;  // null: 1
   const void* load_context = nullptr;
 };
@@ -47,6 +51,8 @@ class CentralDifference : public Stepper {
   CentralDifferenceSettings settings_;
   BodyStateArray state_;             // x_n and v_{n-1/2}
   std::vector<double> velocity_next_;  // v_{n+1/2}
+  std::vector<double> acceleration_prev_;  // a_{n-1} (free bodies)
+  std::vector<double> dashpot_velocity_;
   std::vector<double> external_prev_;  // external generalized force at n-1 (loads; minus contact force on movers)
   std::vector<double> external_now_;
   ContactList list_;

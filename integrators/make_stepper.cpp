@@ -10,6 +10,7 @@ std::unique_ptr<Stepper> make_stepper(const Scene& scene, const BodyStateArray& 
     CentralDifferenceSettings s;
     s.dt_s = c.dt_s;
     s.skin_m = c.skin_m;
+    s.dashpot = c.dashpot;
     s.load_scale = c.load_scale;
     s.load_context = c.load_context;
     return std::make_unique<CentralDifference>(scene, initial, s);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "critical_time_step.hpp"
 #include "stepper.hpp"
 
 namespace dem2d {
@@ -13,6 +14,7 @@ struct StepperChoice {
   std::string integrator = "central-difference";  // or "arkode"
   double dt_s = 0.0;
   double skin_m = 0.0;
+  DashpotVelocity dashpot = DashpotVelocity::extrapolated;  // central difference
   // ARKODE
   std::string table = "classic-rk4";
   bool adaptive = false;

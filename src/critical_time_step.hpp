@@ -24,9 +24,17 @@ struct CriticalTimeStep {
   std::string mode;          // "normal", "wall", "shear-rotation" or "none"
 };
 
-// 2 (sqrt(1 + zeta^2) - zeta): omega * dt limit of central difference with a lagged dashpot.
-double central_difference_stability_limit(double zeta);
+// Which velocity the central-difference dashpot sees at step n:
+//   lagged        v_{n-1/2} (Cundall / PFC; first order in the dashpot)
+//   extrapolated  v_{n-1/2} + dt a_{n-1} / 2, an O(dt^2) estimate of v_n (the default)
+enum class DashpotVelocity { lagged, extrapolated };
 
-CriticalTimeStep critical_time_step(const Scene& scene);
+// omega * dt limit of central difference on a damped oscillator of ratio zeta:
+//   lagged: 2 (sqrt(1 + zeta^2) - zeta) (VERIFICATION.md sec. 2);
+//   extrapolated: the largest h for which the spectral radius of the one-step map of
+//   (x_n, v_{n-1/2}, a_{n-1}) stays <= 1, found by scanning and bisection.
+double central_difference_stability_limit(double zeta, DashpotVelocity form = DashpotVelocity::lagged);
+
+CriticalTimeStep critical_time_step(const Scene& scene, DashpotVelocity form = DashpotVelocity::extrapolated);
 
 }  // namespace dem2d

@@ -115,6 +115,14 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       const Vec2 v_rel = vb - va;
       const double v_n = dot(v_rel, n_ab);  // separation rate; overlap rate is -v_n
       const double v_t = dot(v_rel, t_ab);
+      double v_n_dashpot = v_n, v_t_dashpot = v_t;
+      if (request.dashpot_velocity) {
+        const double* dv = request.dashpot_velocity;
+        Vec2 v_rel_d = -(Vec2{dv[3 * a], dv[3 * a + 1]} + cross(dv[3 * a + 2], ra));
+        if (!wall) v_rel_d += Vec2{dv[3 * b], dv[3 * b + 1]} + cross(dv[3 * b + 2], rb);
+        v_n_dashpot = dot(v_rel_d, n_ab);
+        v_t_dashpot = dot(v_rel_d, t_ab);
+      }
 
       if (!(cp.overlap_m > 0.0)) {
         // Increment form, contact just ended: the force of the last committed step still does work
@@ -124,11 +132,11 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
         continue;
       }
 
-      const NormalForce fn = normal_force(coeff, cp.overlap_m, -v_n);
+      const NormalForce fn = normal_force(coeff, cp.overlap_m, -v_n_dashpot);
       TangentialForce ft;
       if (coeff.friction_coefficient > 0.0 || coeff.shear_stiffness_n_m > 0.0) {
         if (request.form == ShearForm::increment) {
-          ft = tangential_force_increment(coeff, prev.shear_displacement_m, v_t * dt, v_t, fn.total_n);
+          ft = tangential_force_increment(coeff, prev.shear_displacement_m, v_t * dt, v_t_dashpot, fn.total_n);
         } else {
           const double u = request.shear_displacement_m ? request.shear_displacement_m[slot] : prev.shear_displacement_m;
           ft = tangential_force_rate(coeff, u, v_t, fn.total_n);

@@ -27,6 +27,9 @@ struct ForceRequest {
   double dt_s = 0.0;                                 // increment form: the step
   const ContactHistory* history = nullptr;          // committed history, one per slot
   const double* shear_displacement_m = nullptr;     // rate form: u_s per slot (overrides history)
+  // Velocities the dashpots see (3N); null: the state's. Central difference passes its
+  // extrapolated v_n here while displacement increments use the state's v_{n-1/2}.
+  const double* dashpot_velocity = nullptr;
   double load_scale = 1.0;                          // multiplies every body's external load
   bool record_contacts = false;                     // fill ForceResult::contacts
 };

@@ -50,6 +50,7 @@ StepperChoice stepper_choice(const RunConfig& config, double dt_s) {
   c.integrator = config.integrator;
   c.dt_s = dt_s;
   c.skin_m = config.skin_m;
+  c.dashpot = config.dashpot == "lagged" ? DashpotVelocity::lagged : DashpotVelocity::extrapolated;
   c.table = config.arkode.table;
   c.adaptive = config.arkode.adaptive;
   c.rtol = config.arkode.rtol;
@@ -60,7 +61,8 @@ StepperChoice stepper_choice(const RunConfig& config, double dt_s) {
 }
 
 void choose_time_step(const RunConfig& config, PreparedRun& run, std::uint64_t default_steps) {
-  run.critical = critical_time_step(run.scene);
+  run.critical = critical_time_step(
+      run.scene, config.dashpot == "lagged" ? DashpotVelocity::lagged : DashpotVelocity::extrapolated);
   const double dt_c = run.critical.dt_s;
   if (config.dt_s > 0.0) {
     run.dt_s = config.dt_s;

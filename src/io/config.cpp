@@ -20,6 +20,7 @@ const std::vector<ConfigKey>& config_keys() {
       {"run.dt", "0", "s", "time step; 0 takes run.dt_factor times the critical step"},
       {"run.dt_factor", "0.1", "", "dt as a fraction of the critical step, in (0, 1] unless allow_unstable"},
       {"run.critical_dt", "contact", "", "basis of dt_factor: contact (single-contact estimate) or assembly (Lanczos on the assembly)"},
+      {"run.dashpot", "extrapolated", "", "velocity the central-difference dashpot sees: extrapolated (v_{n-1/2} + dt a_{n-1}/2, second order) or lagged (v_{n-1/2}, PFC)"},
       {"run.steps", "0", "", "number of steps (or give run.t_end)"},
       {"run.t_end", "0", "s", "end time; used when run.steps is 0"},
       {"run.output", "out/run", "", "output directory"},
@@ -168,6 +169,7 @@ RunConfig from_values(const Values& v) {
   c.dt_s = v.number("run.dt");
   c.dt_factor = v.number("run.dt_factor");
   c.critical_dt = v.str("run.critical_dt");
+  c.dashpot = v.str("run.dashpot");
   c.steps = v.count("run.steps");
   c.t_end_s = v.number("run.t_end");
   c.output_dir = v.str("run.output");
@@ -340,6 +342,7 @@ void validate(const RunConfig& c) {
   if (c.dt_factor > 1.0 && !c.allow_unstable)
     refuse("run.dt_factor", c.dt_factor, "at most 1 (the critical step) unless run.allow_unstable = true");
   if (c.critical_dt != "contact" && c.critical_dt != "assembly") refuse("run.critical_dt", c.critical_dt, "contact or assembly");
+  if (c.dashpot != "extrapolated" && c.dashpot != "lagged") refuse("run.dashpot", c.dashpot, "extrapolated or lagged");
   if (c.t_end_s < 0.0) refuse("run.t_end", c.t_end_s, "t_end >= 0");
   if (c.output_every == 0) refuse("run.output_every", 0, "at least 1");
   if (c.output_dir.empty()) refuse("run.output", "''", "a directory path");

@@ -49,6 +49,7 @@ struct RunConfig {
   double max_energy_error = 0.0;  // relative to the energy turnover; 0: off
   int threads = 0;
   std::string critical_dt = "contact";
+  std::string dashpot = "extrapolated";
   // [domain], [gravity], [material]
   Domain domain;
   Vec2 gravity_m_s2{0.0, -9.81};
