@@ -271,14 +271,21 @@ std::string help_text() {
 RunConfig parse_config_text(const std::string& ini_text, const std::vector<std::string>& overrides) {
   const po::options_description desc = make_options();
   po::variables_map vm;
+  std::vector<std::string> args;
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     if (eq == std::string::npos) throw InputError("override '" + o + "' is not of the form section.key=value");
     const std::string key = o.substr(0, eq);
     if (std::none_of(config_keys().begin(), config_keys().end(), [&](const ConfigKey& k) { return k.name == key; }))
       unknown_key(key, " on the command line");
-    if (vm.count(key)) throw InputError("override of '" + key + "' is given twice");
-    vm.insert({key, po::variable_value(o.substr(eq + 1), false)});
+    args.push_back("--" + o);
+  }
+  try {
+    po::store(po::command_line_parser(args).options(desc).run(), vm);
+  } catch (const po::multiple_occurrences& e) {
+    throw InputError(std::string("a key is given twice on the command line: ") + e.what());
+  } catch (const po::error& e) {
+    throw InputError(std::string("cannot read the command line: ") + e.what());
   }
   std::istringstream in(ini_text);
   parse_ini(in, desc, vm, "");

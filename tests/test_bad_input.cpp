@@ -1,0 +1,124 @@
+// Bad input: every validation path of the dem2d program gives exit code 2, one message naming the key
+// or the file line (and column), and writes nothing to the output directory. The table below is the
+// one in README.md ("Bad input and its messages").
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kGoodBodies =
+    "body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque\n"
+    "1,circle,0.3,0.5,,,0.1,,1,0,0,0,,,\n"
+    "2,circle,0.7,0.5,,,0.1,,-1,0,0,0,,,\n";
+
+const char* const kGoodConfig =
+    "[run]\nsteps = 10\noutput = OUT\n[bodies]\nfile = bodies.csv\n[gravity]\ny = 0\n";
+
+struct BadCase {
+  const char* name;
+  std::string config_extra;  // appended to the config (later sections override nothing: keys are new)
+  std::string bodies;        // empty: the good bodies file
+  std::string args;          // extra command-line arguments
+  const char* expected;      // text the message must contain
+  std::string config = kGoodConfig;
+};
+
+struct Outcome {
+  int exit_code = 0;
+  std::string stderr_text;
+  bool output_written = false;
+};
+
+Outcome run_case(const BadCase& c) {
+  const fs::path dir = fs::temp_directory_path() / ("dem2d_bad_" + std::string(c.name));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "out";
+  std::string config = c.config;
+  const auto pos = config.find("OUT");
+  if (pos != std::string::npos) config.replace(pos, 3, out.string());
+  std::ofstream(dir / "run.ini") << config << c.config_extra;
+  std::ofstream(dir / "bodies.csv") << (c.bodies.empty() ? kGoodBodies : c.bodies);
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " " + c.args +
+                          " > /dev/null 2> " + err.string();
+  const int status = std::system(cmd.c_str());
+  Outcome o;
+  o.exit_code = WEXITSTATUS(status);
+  std::ifstream in(err);
+  std::stringstream s;
+  s << in.rdbuf();
+  o.stderr_text = s.str();
+  o.output_written = fs::exists(out);
+  return o;
+}
+
+const std::string kHeader = "body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque\n";
+
+std::vector<BadCase> cases() {
+  return {
+      {"unknown_key", "[material]\nfriction_angel = 30\n", "", "", "did you mean 'material.friction_angle'"},
+      {"unknown_override", "", "", "--run.stpes=5", "did you mean 'run.steps'"},
+      {"not_a_number", "[material]\ndensity = heavy\n", "", "", "material.density = 'heavy'"},
+      {"friction_90", "[material]\nfriction_angle = 90\n", "", "", "material.friction_angle = 90"},
+      {"negative_ratio", "[material]\nnormal_damping_ratio = -0.1\n", "", "", "material.normal_damping_ratio"},
+      {"zero_density", "[material]\ndensity = 0\n", "", "", "material.density = 0"},
+      {"negative_stiffness", "[material]\nnormal_stiffness = -5\n", "", "", "material.normal_stiffness = -5"},
+      {"domain_x", "[domain]\nxmin = 2\nxmax = 1\n", "", "", "domain.xmin"},
+      {"negative_dt", "", "", "--run.dt=-1", "run.dt = -1"},
+      {"dt_unstable", "", "", "--run.dt=1", "above the critical time step"},
+      {"bad_flag", "", "", "--run.allow_unstable=maybe", "run.allow_unstable = 'maybe'"},
+      {"no_steps", "", "", "--run.steps=0", "run.steps = 0"},
+      {"missing_bodies", "", "", "--bodies.file=/nonexistent/b.csv", "cannot be opened"},
+      {"both_dampings", "[material]\nnormal_damping = 1\nnormal_damping_ratio = 0.1\n", "", "", "both given"},
+      {"column_count", "", kHeader + "1,circle,0.3,0.5,,,0.1\n", "", ":2: has 7 columns"},
+      {"non_number_cell", "", kHeader + "1,circle,0.3,abc,,,0.1,,,,,,,,\n", "", ":2, column 'y': 'abc' is not a number"},
+      {"nan_cell", "", kHeader + "1,circle,0.3,0.5,,,nan,,,,,,,,\n", "", "column 'radius': 'nan' is not finite"},
+      {"unknown_shape", "", kHeader + "1,blob,0.3,0.5,,,0.1,,,,,,,,\n", "", "unknown shape 'blob'"},
+      {"polygon_two", "", kHeader + "1,polygon,0.3,0.5,,,,,,,,,,,\n1,polygon,0.4,0.5,,,,,,,,,,,\n", "", "at least 3"},
+      {"polygon_self_intersecting", "",
+       kHeader + "1,polygon,0.3,0.3,,,,,,,,,,,\n1,polygon,0.5,0.5,,,,,,,,,,,\n1,polygon,0.5,0.3,,,,,,,,,,,\n"
+                 "1,polygon,0.3,0.5,,,,,,,,,,,\n",
+       "", "self-intersecting"},
+      {"outside_domain", "", kHeader + "1,circle,3,0.5,,,0.1,,,,,,,,\n", "", "outside the domain"},
+      {"deep_overlap", "", kHeader + "1,circle,0.5,0.5,,,0.1,,,,,,,,\n2,circle,0.52,0.5,,,0.1,,,,,,,,\n", "",
+       "start overlapped"},
+      {"bad_fixed", "", kHeader + "1,circle,0.5,0.5,,,0.1,,,,,2,,,\n", "", "column 'fixed': must be 0 or 1"},
+      {"bad_header", "", "body,shape,x,y,colour\n1,circle,0.5,0.5,red\n", "", "column 'colour': unknown column"},
+  };
+}
+
+TEST(BadInput, EveryValidationPathExitsTwoWithAMessageAndNoOutput) {
+  for (const BadCase& c : cases()) {
+    const Outcome o = run_case(c);
+    EXPECT_EQ(o.exit_code, 2) << c.name << ": " << o.stderr_text;
+    EXPECT_NE(o.stderr_text.find(c.expected), std::string::npos)
+        << c.name << ": expected '" << c.expected << "' in: " << o.stderr_text;
+    EXPECT_FALSE(o.output_written) << c.name << " wrote output";
+  }
+}
+
+TEST(BadInput, GoodInputRunsAndExistingOutputIsNotClobbered) {
+  BadCase good{"good", "", "", "", ""};
+  Outcome o = run_case(good);
+  ASSERT_EQ(o.exit_code, 0) << o.stderr_text;
+  // Run again into the same, now non-empty, directory: refused unless run.overwrite.
+  const fs::path dir = fs::temp_directory_path() / "dem2d_bad_good";
+  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() +
+                          " --run.output=" + (dir / "first").string() + " > /dev/null 2>&1";
+  ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
+  const std::string again = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " --run.output=" +
+                            (dir / "first").string() + " --run.overwrite=true > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(again.c_str())), 0);
+}
+
+}  // namespace
