@@ -63,26 +63,32 @@ double pair_overlap_ratio(const Disc& a, const Disc& b) {
 
 }  // namespace
 
-double void_ratio(double domain_area_m2, double solid_area_m2) { return (domain_area_m2 - solid_area_m2) / solid_area_m2; }
+double void_ratio(double domain_area_m2, double solid_area_m2) {
+  return (domain_area_m2 - solid_area_m2) / solid_area_m2;
+}
 
 void check_generator_settings(const Domain& d, const GeneratorSettings& g) {
-  if (!(g.rmin_m > 0.0) || !std::isfinite(g.rmin_m)) refuse_setting("generate.rmin", g.rmin_m, "the radii must be > 0 m");
-  if (!(g.rmax_m > 0.0) || !std::isfinite(g.rmax_m)) refuse_setting("generate.rmax", g.rmax_m, "the radii must be > 0 m");
+  if (!(g.rmin_m > 0.0) || !std::isfinite(g.rmin_m))
+    refuse_setting("generate.rmin", g.rmin_m, "the radii must be > 0 m");
+  if (!(g.rmax_m > 0.0) || !std::isfinite(g.rmax_m))
+    refuse_setting("generate.rmax", g.rmax_m, "the radii must be > 0 m");
   if (g.rmin_m > g.rmax_m) {
     std::ostringstream s;
-    s << "generate.rmin = " << g.rmin_m << " m is above generate.rmax = " << g.rmax_m << " m: need rmin <= rmax";
+    s << "generate.rmin = " << g.rmin_m << " m is above generate.rmax = " << g.rmax_m
+      << " m: need rmin <= rmax";
     throw std::invalid_argument(s.str());
   }
   if (!(d.width_m() >= 2.0 * g.rmax_m && d.height_m() >= 2.0 * g.rmax_m)) {
     std::ostringstream s;
-    s << "the domain " << d.width_m() << " m x " << d.height_m() << " m cannot hold one disc of generate.rmax = " << g.rmax_m
-      << " m (need width and height >= 2 rmax)";
+    s << "the domain " << d.width_m() << " m x " << d.height_m()
+      << " m cannot hold one disc of generate.rmax = " << g.rmax_m << " m (need width and height >= 2 rmax)";
     throw std::invalid_argument(s.str());
   }
   if (!(g.void_ratio >= kHexagonalVoidRatio) || !std::isfinite(g.void_ratio)) {
     std::ostringstream s;
-    s << "generate.void_ratio = " << g.void_ratio << " is below hexagonal packing of discs, e_hex = 2 sqrt(3)/pi - 1 = "
-      << kHexagonalVoidRatio << ": no disc packing is that dense";
+    s << "generate.void_ratio = " << g.void_ratio
+      << " is below hexagonal packing of discs, e_hex = 2 sqrt(3)/pi - 1 = " << kHexagonalVoidRatio
+      << ": no disc packing is that dense";
     throw std::invalid_argument(s.str());
   }
   const double expected = d.area_m2() / (kPi * mean_square_radius(g.rmin_m, g.rmax_m) * (1.0 + g.void_ratio));
@@ -99,7 +105,8 @@ void check_generator_settings(const Domain& d, const GeneratorSettings& g) {
       << " the generator allows: enlarge the radii or shrink the domain";
     throw std::invalid_argument(s.str());
   }
-  if (!(g.max_initial_overlap_ratio > 0.0)) refuse_setting("max_initial_overlap_ratio", g.max_initial_overlap_ratio, "> 0");
+  if (!(g.max_initial_overlap_ratio > 0.0))
+    refuse_setting("max_initial_overlap_ratio", g.max_initial_overlap_ratio, "> 0");
   if (g.max_attempts < 1) refuse_setting("max_attempts", g.max_attempts, ">= 1");
 }
 
@@ -108,7 +115,8 @@ GeneratedPacking generate_discs(const Domain& d, const GeneratorSettings& g) {
   GeneratedPacking out;
   out.target_void_ratio = g.void_ratio;
   out.domain_area_m2 = d.area_m2();
-  out.expected_count = out.domain_area_m2 / (kPi * mean_square_radius(g.rmin_m, g.rmax_m) * (1.0 + g.void_ratio));
+  out.expected_count =
+      out.domain_area_m2 / (kPi * mean_square_radius(g.rmin_m, g.rmax_m) * (1.0 + g.void_ratio));
   out.discs.reserve(static_cast<std::size_t>(out.expected_count * 1.1) + 2);
 
   std::mt19937_64 rng(g.seed);
@@ -135,9 +143,12 @@ GeneratedPacking generate_discs(const Domain& d, const GeneratorSettings& g) {
     Disc best{{0.0, 0.0}, r};
     double best_ratio = std::numeric_limits<double>::infinity();
     for (std::uint32_t attempt = 0; attempt < g.max_attempts; ++attempt) {
-      Disc c{{d.xmin_m + r + uniform() * (d.width_m() - 2.0 * r), d.ymin_m + r + uniform() * (d.height_m() - 2.0 * r)}, r};
+      Disc c{{d.xmin_m + r + uniform() * (d.width_m() - 2.0 * r),
+              d.ymin_m + r + uniform() * (d.height_m() - 2.0 * r)},
+             r};
       double worst = 0.0;
-      grid.for_neighbours(c.centre_m, [&](std::uint32_t j) { worst = std::max(worst, pair_overlap_ratio(c, out.discs[j])); });
+      grid.for_neighbours(
+          c.centre_m, [&](std::uint32_t j) { worst = std::max(worst, pair_overlap_ratio(c, out.discs[j])); });
       if (worst < best_ratio) {
         best_ratio = worst;
         best = c;
@@ -146,9 +157,10 @@ GeneratedPacking generate_discs(const Domain& d, const GeneratorSettings& g) {
     }
     if (best_ratio > g.max_initial_overlap_ratio) {
       std::ostringstream s;
-      s << "generate.void_ratio = " << g.void_ratio << " is too dense for random placement: disc " << out.discs.size() + 1
-        << " cannot be placed with an overlap of at most " << g.max_initial_overlap_ratio << " of the smaller radius after "
-        << g.max_attempts << " attempts (least " << best_ratio << ")";
+      s << "generate.void_ratio = " << g.void_ratio << " is too dense for random placement: disc "
+        << out.discs.size() + 1 << " cannot be placed with an overlap of at most "
+        << g.max_initial_overlap_ratio << " of the smaller radius after " << g.max_attempts
+        << " attempts (least " << best_ratio << ")";
       throw std::invalid_argument(s.str());
     }
     grid.insert(static_cast<std::uint32_t>(out.discs.size()), best.centre_m);
@@ -184,14 +196,16 @@ OverlapStatistics disc_overlaps(const std::vector<Disc>& discs, const Domain& d)
       if (j > i) record(pair_overlap_ratio(a, discs[j]), i, j);
     });
     const double r = a.radius_m;
-    const double gaps[4] = {a.centre_m.x - d.xmin_m, d.xmax_m - a.centre_m.x, a.centre_m.y - d.ymin_m, d.ymax_m - a.centre_m.y};
+    const double gaps[4] = {a.centre_m.x - d.xmin_m, d.xmax_m - a.centre_m.x, a.centre_m.y - d.ymin_m,
+                            d.ymax_m - a.centre_m.y};
     for (double gap : gaps) record((r - gap) / r, i, i);
   }
   st.mean_ratio = st.contacts > 0 ? sum / static_cast<double>(st.contacts) : 0.0;
   return st;
 }
 
-void discs_to_bodies(const std::vector<Disc>& discs, double density_kg_m3, std::vector<Body>& bodies, BodyStateArray& state) {
+void discs_to_bodies(const std::vector<Disc>& discs, double density_kg_m3, std::vector<Body>& bodies,
+                     BodyStateArray& state) {
   bodies.clear();
   bodies.reserve(discs.size());
   state.resize(discs.size());

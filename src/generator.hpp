@@ -13,10 +13,11 @@
 //
 // Overlaps are allowed at placement (the DEM relaxation removes them), but not without bound: a
 // position is redrawn (same stream) while the disc would overlap any disc placed before, or be
-// overlapped, by more than max_initial_overlap_ratio of the smaller radius. The default 0.5 is the
-// largest starting overlap the compute mode accepts (run.cpp) and keeps the first relaxation steps
-// below the steppers' blow-up limit (overlap > one radius). After max_attempts redraws the least
-// overlapped position is taken; when even that exceeds the bound, generation fails with a message.
+// overlapped, by more than max_initial_overlap_ratio of the smaller radius. The default 0.7 keeps the
+// first relaxation steps below the steppers' blow-up limit (overlap > one radius) while still letting
+// random placement reach e = 0.2 (with 0.5 or 0.6 it jams near 270 or 295 of the ~306 discs). After
+// max_attempts redraws the least overlapped position is taken; when even that exceeds the bound, generation
+// fails with a message.
 //
 // Unreachable targets are refused with std::invalid_argument (the program turns it into exit 2):
 // below hexagonal packing e_hex = 2 sqrt(3) / pi - 1 = 0.1027, so large that the expected count is
@@ -35,14 +36,14 @@
 namespace dem2d {
 
 // 2 sqrt(3) / pi - 1: the densest packing of equal discs (VERIFICATION.md sec. 5).
-inline constexpr double kHexagonalVoidRatio = 0.10265982254684336;
+inline constexpr double kHexagonalVoidRatio = 0.10265779084358417;
 
 struct GeneratorSettings {
   double rmin_m = 0.0;
   double rmax_m = 0.0;
   double void_ratio = 0.2;
   std::uint64_t seed = 1;
-  double max_initial_overlap_ratio = 0.5;  // of the smaller radius, at placement
+  double max_initial_overlap_ratio = 0.7;  // of the smaller radius, at placement
   std::uint32_t max_attempts = 2000;       // position redraws per disc
   std::size_t max_discs = 2000000;         // refuse domains that would need more
 };

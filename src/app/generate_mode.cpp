@@ -86,12 +86,13 @@ int run_generate_mode(const RunConfig& config_in) {
     {
       std::ostringstream m;
       m.precision(6);
-      m << "dem2d generate: target void ratio " << packing.target_void_ratio << ", achieved " << packing.achieved_void_ratio
-        << " with N = " << packing.discs.size() << " discs (radius " << config.generate.rmin_m << " to "
-        << config.generate.rmax_m << " m, seed " << config.seed << ", expected " << packing.expected_count << ")\n"
-        << "critical time step " << run.critical.dt_s << " s (" << run.critical.mode << " mode); dt = " << run.dt_s
-        << " s (" << run.dt_s / run.critical.dt_s << " of critical), " << run.steps << " relaxation steps, integrator "
-        << config.integrator << "\n";
+      m << "dem2d generate: target void ratio " << packing.target_void_ratio << ", achieved "
+        << packing.achieved_void_ratio << " with N = " << packing.discs.size() << " discs (radius "
+        << config.generate.rmin_m << " to " << config.generate.rmax_m << " m, seed " << config.seed
+        << ", expected " << packing.expected_count << ")\n"
+        << "critical time step " << run.critical.dt_s << " s (" << run.critical.mode
+        << " mode); dt = " << run.dt_s << " s (" << run.dt_s / run.critical.dt_s << " of critical), "
+        << run.steps << " relaxation steps, integrator " << config.integrator << "\n";
       say(std::cout, m.str());
     }
     prepare_output_directory(config.output_dir, config.overwrite);
@@ -106,8 +107,11 @@ int run_generate_mode(const RunConfig& config_in) {
       if (!snapshots.count(row.step)) return;
       const BodyStateArray state = stepper.synchronized_state();
       last = disc_overlaps(discs_of(run.scene, state), run.scene.domain);
-      generation << row.step << "," << last.max_ratio << "," << last.mean_ratio << "," << last.contacts << "\n" << std::flush;
-      write_bodies_csv((out_dir / ("snapshot_" + std::to_string(row.step) + ".bodies.csv")).string(), run.scene, state);
+      generation << row.step << "," << last.max_ratio << "," << last.mean_ratio << "," << last.contacts
+                 << "\n"
+                 << std::flush;
+      write_bodies_csv((out_dir / ("snapshot_" + std::to_string(row.step) + ".bodies.csv")).string(),
+                       run.scene, state);
     };
     LedgerRow final_row;
     try {
@@ -117,7 +121,8 @@ int run_generate_mode(const RunConfig& config_in) {
                          config.output_dir + ")\n");
       return 3;
     }
-    fs::copy_file(out_dir / "bodies.csv", out_dir / "relaxed.bodies.csv", fs::copy_options::overwrite_existing);
+    fs::copy_file(out_dir / "bodies.csv", out_dir / "relaxed.bodies.csv",
+                  fs::copy_options::overwrite_existing);
 
     const bool relaxed = last.max_ratio <= config.generate.max_overlap_ratio;
     std::ostringstream summary;
@@ -141,12 +146,13 @@ int run_generate_mode(const RunConfig& config_in) {
     std::ostringstream m;
     m.precision(4);
     if (relaxed) {
-      m << "relaxed: max overlap/radius " << last.max_ratio << " <= " << config.generate.max_overlap_ratio << " after "
-        << final_row.step << " steps; output in " << config.output_dir << "\n";
+      m << "relaxed: max overlap/radius " << last.max_ratio << " <= " << config.generate.max_overlap_ratio
+        << " after " << final_row.step << " steps; output in " << config.output_dir << "\n";
       say(std::cout, m.str());
     } else {
-      m << "dem2d generate: NOT relaxed: max overlap/radius " << last.max_ratio << " is above generate.max_overlap_ratio = "
-        << config.generate.max_overlap_ratio << " after " << final_row.step
+      m << "dem2d generate: NOT relaxed: max overlap/radius " << last.max_ratio
+        << " is above generate.max_overlap_ratio = " << config.generate.max_overlap_ratio << " after "
+        << final_row.step
         << " steps (relaxed = false in generation_summary.txt; continue from relaxed.bodies.csv or raise "
            "generate.relax_steps); output in "
         << config.output_dir << "\n";

@@ -1,0 +1,157 @@
+// dem2d-study NAME [--quick] [--output DIR] [--section.key=value ...]
+// Runs a registered study (or every one with NAME = all) into DIR (default out/studies/NAME).
+// Exit codes: 0 success, 1 a study failed, 2 bad command line or input.
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "study.hpp"
+
+namespace dem2d::studies {
+
+std::vector<StudyEntry>& study_registry() {
+  static std::vector<StudyEntry> registry;
+  return registry;
+}
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open '" + path + "'");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
+}  // namespace
+
+std::string merge_ini(const std::string& ini_text, const std::vector<std::string>& assignments) {
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(ini_text);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  for (const std::string& a : assignments) {
+    const auto eq = a.find('=');
+    const auto dot = a.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+      throw std::invalid_argument("'" + a + "' is not of the form section.key=value");
+    const std::string section = trim(a.substr(0, dot)), key = trim(a.substr(dot + 1, eq - dot - 1));
+    const std::string value = trim(a.substr(eq + 1));
+    std::string current;
+    std::ptrdiff_t section_end = -1;
+    bool done = false;
+    for (std::size_t i = 0; i < lines.size() && !done; ++i) {
+      const std::string t = trim(lines[i]);
+      if (!t.empty() && t[0] == '[') {
+        current = trim(t.substr(1, t.find(']') - 1));
+        continue;
+      }
+      if (current != section) continue;
+      section_end = static_cast<std::ptrdiff_t>(i);
+      const auto e = t.find('=');
+      if (t.empty() || t[0] == '#' || t[0] == ';' || e == std::string::npos) continue;
+      if (trim(t.substr(0, e)) == key) {
+        lines[i] = key + " = " + value;
+        done = true;
+      }
+    }
+    if (done) continue;
+    if (section_end < 0) {
+      lines.push_back("[" + section + "]");
+      lines.push_back(key + " = " + value);
+    } else {
+      lines.insert(lines.begin() + section_end + 1, key + " = " + value);
+    }
+  }
+  std::string out;
+  for (const std::string& l : lines) out += l + "\n";
+  return out;
+}
+
+}  // namespace dem2d::studies
+
+namespace {
+
+void usage(std::ostream& out) {
+  out << "usage: dem2d-study NAME [--quick] [--output DIR] [--section.key=value ...]\n"
+      << "  NAME   a study below, or all\n"
+      << "  --quick   reduced form (fewer steps), as run by the test suite\n"
+      << "  --output  output directory (default out/studies/NAME)\n\nstudies:\n";
+  for (const auto& s : dem2d::studies::study_registry())
+    out << "  " << s.name << "  " << s.description << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dem2d::studies;
+  StudyOptions options;
+  options.config_dir = std::string(DEM2D_SOURCE_DIR) + "/studies";
+  std::string name;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      usage(std::cout);
+      return 0;
+    } else if (a == "--quick") {
+      options.quick = true;
+    } else if (a == "--output") {
+      if (i + 1 >= argc) {
+        std::cerr << "dem2d-study: --output needs a directory\n";
+        return 2;
+      }
+      options.output_dir = argv[++i];
+    } else if (a.rfind("--output=", 0) == 0) {
+      options.output_dir = a.substr(9);
+    } else if (a.rfind("--", 0) == 0 && a.find('=') != std::string::npos) {
+      options.overrides.push_back(a.substr(2));
+    } else if (name.empty() && a.rfind("-", 0) != 0) {
+      name = a;
+    } else {
+      std::cerr << "dem2d-study: unexpected argument '" << a << "'\n";
+      usage(std::cerr);
+      return 2;
+    }
+  }
+  if (name.empty()) {
+    usage(std::cerr);
+    return 2;
+  }
+  std::vector<StudyEntry> chosen;
+  for (const auto& s : study_registry())
+    if (name == "all" || s.name == name) chosen.push_back(s);
+  if (chosen.empty()) {
+    std::cerr << "dem2d-study: no study named '" << name << "'\n";
+    usage(std::cerr);
+    return 2;
+  }
+  int worst = 0;
+  for (const StudyEntry& s : chosen) {
+    StudyOptions o = options;
+    o.name = s.name;
+    if (o.output_dir.empty())
+      o.output_dir = "out/studies/" + s.name;
+    else if (chosen.size() > 1)
+      o.output_dir += "/" + s.name;
+    int rc = 1;
+    try {
+      rc = s.run(o);
+    } catch (const std::exception& e) {
+      std::cerr << "dem2d-study " << s.name << ": " << e.what() << "\n";
+      rc = 1;
+    }
+    if (rc != 0) std::cerr << "dem2d-study: study " << s.name << " failed (exit " << rc << ")\n";
+    worst = std::max(worst, rc);
+  }
+  return worst;
+}
