@@ -21,6 +21,16 @@ if(DEM2D_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets for the config and bodies-file parsers (clang only; make fuzz).
+option(DEM2D_FUZZ "Build the libFuzzer targets fuzz_config and fuzz_bodies (clang)" OFF)
+if(DEM2D_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DEM2D_FUZZ needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options iostreams filesystem system)
@@ -69,6 +79,15 @@ endif()
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/studies/CMakeLists.txt)
   add_subdirectory(studies)
+endif()
+add_subdirectory(studies/bench)
+
+if(DEM2D_FUZZ)
+  foreach(target fuzz_config fuzz_bodies)
+    add_executable(${target} ${CMAKE_SOURCE_DIR}/tests/fuzz/${target}.cpp)
+    target_link_libraries(${target} PRIVATE dem2d_io)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()
 
 enable_testing()

@@ -6,7 +6,7 @@ PACKAGES := cmake make g++ libsundials-dev libeigen3-dev libboost-program-option
             libgnuplot-iostream-dev gnuplot-nox
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo studies sanitize clean format
+.PHONY: all deps build test demo studies sanitize fuzz clean format
 
 all: build
 
@@ -23,8 +23,10 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(BUILD) -j $(JOBS)
 
+# Release tests, then the same suite under AddressSanitizer + UndefinedBehaviorSanitizer.
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	$(MAKE) sanitize
 
 demo: build
 	$(BUILD)/bin/dem2d-study paper --output out/paper
@@ -36,10 +38,23 @@ studies: build
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEM2D_SANITIZE=ON
 	cmake --build build-asan -j $(JOBS)
-	cd build-asan && ctest --output-on-failure -j $(JOBS)
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS) $(ASAN_CTEST_ARGS)
+
+# libFuzzer on the config and bodies parsers for FUZZ_SECONDS each (clang from Debian); crashers go
+# to tests/fuzz/corpus/<target>/ (replayed by tests/test_fuzz_regressions.cpp once fixed).
+FUZZ_SECONDS ?= 30
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEM2D_FUZZ=ON -DDEM2D_WERROR=OFF
+	cmake --build build-fuzz -j $(JOBS) --target fuzz_config fuzz_bodies
+	for t in fuzz_config fuzz_bodies; do \
+	  mkdir -p build-fuzz/corpus/$$t tests/fuzz/corpus/$$t; \
+	  build-fuzz/bin/$$t -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=tests/fuzz/corpus/$$t/crash- \
+	    build-fuzz/corpus/$$t tests/fuzz/corpus/$$t || exit 1; \
+	done
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) build-asan build-fuzz

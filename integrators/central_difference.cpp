@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace dem2d {
 
 void check_row(const LedgerRow& row, const Scene& scene) {
-  if (!std::isfinite(row.total_j()) || !std::isfinite(row.max_speed_m_s) || !std::isfinite(row.max_unbalanced_force_n)) {
+  if (!std::isfinite(row.total_j()) || !std::isfinite(row.max_speed_m_s) ||
+      !std::isfinite(row.max_unbalanced_force_n)) {
     std::ostringstream s;
     s << "the state is not finite (NaN or inf) at step " << row.step;
     throw BlowUp(s.str(), row.step, 0);
@@ -14,8 +16,8 @@ void check_row(const LedgerRow& row, const Scene& scene) {
   if (row.max_overlap_ratio > 1.0) {
     const auto id = scene.bodies.empty() ? 0 : scene.bodies[row.max_overlap_body].user_id;
     std::ostringstream s;
-    s << "overlap " << row.max_overlap_ratio << " times the smaller radius at body " << id << ", step " << row.step
-      << ": the time step is too large or the bodies start too deeply overlapped";
+    s << "overlap " << row.max_overlap_ratio << " times the smaller radius at body " << id << ", step "
+      << row.step << ": the time step is too large or the bodies start too deeply overlapped";
     throw BlowUp(s.str(), row.step, row.max_overlap_body);
   }
 }
@@ -59,7 +61,8 @@ void CentralDifference::evaluate(bool startup) {
   req.load_scale = load_scale(time);
   if (settings_.dashpot == DashpotVelocity::extrapolated && !startup) {
     const double* vh = state_.velocity();
-    for (std::size_t k = 0; k < dashpot_velocity_.size(); ++k) dashpot_velocity_[k] = vh[k] + 0.5 * dt * acceleration_prev_[k];
+    for (std::size_t k = 0; k < dashpot_velocity_.size(); ++k)
+      dashpot_velocity_[k] = vh[k] + 0.5 * dt * acceleration_prev_[k];
     req.dashpot_velocity = dashpot_velocity_.data();
   }
   evaluate_forces(scene_, view, list_, req, workspace_, result_);
@@ -105,11 +108,11 @@ void CentralDifference::evaluate(bool startup) {
         vy_prev = 2.0 * v[3 * i + 1] - vn[1];
         w_prev = 2.0 * v[3 * i + 2] - vn[2];
       }
-      kinetic += 0.5 * b.mass_kg * (vx_prev * vn[0] + vy_prev * vn[1]) + 0.5 * b.inertia_kg_m2 * w_prev * vn[2];
+      kinetic +=
+          0.5 * b.mass_kg * (vx_prev * vn[0] + vy_prev * vn[1]) + 0.5 * b.inertia_kg_m2 * w_prev * vn[2];
     }
     if (!startup)
-      for (int c = 0; c < 3; ++c)
-        work += 0.5 * (external_prev_[3 * i + c] + e[c]) * v[3 * i + c] * dt;
+      for (int c = 0; c < 3; ++c) work += 0.5 * (external_prev_[3 * i + c] + e[c]) * v[3 * i + c] * dt;
     for (int c = 0; c < 3; ++c)
       speed_level[3 * i + c] = startup ? v[3 * i + c] : 0.5 * (v[3 * i + c] + velocity_next_[3 * i + c]);
   }
@@ -172,10 +175,64 @@ std::vector<ContactRecord> CentralDifference::contacts() {
   return r.contacts;
 }
 
+CentralDifferenceCheckpoint CentralDifference::checkpoint() const {
+  CentralDifferenceCheckpoint c;
+  c.step = step_;
+  c.evaluations = evaluations_;
+  c.dt_s = settings_.dt_s;
+  c.state = state_;
+  c.velocity_next = velocity_next_;
+  c.acceleration_prev = acceleration_prev_;
+  c.external_prev = external_prev_;
+  c.slots = list_.slots;
+  c.skin_m = list_.skin_m;
+  c.build_count = list_.build_count;
+  c.reference_position = list_.reference_position();
+  c.history = history_;
+  c.damping_j = damping_j_;
+  c.slip_j = slip_j_;
+  c.external_j = external_j_;
+  c.total0_j = total0_j_;
+  c.row = row_;
+  return c;
+}
+
+void CentralDifference::restore(const CentralDifferenceCheckpoint& c) {
+  const std::size_t n = scene_.bodies.size();
+  const bool fits = c.state.body_count == n && c.state.data.size() == 6 * n &&
+                    c.velocity_next.size() == 3 * n && c.acceleration_prev.size() == 3 * n &&
+                    c.external_prev.size() == 3 * n &&
+                    (c.reference_position.empty() || c.reference_position.size() == 3 * n) &&
+                    (c.history.empty() || c.history.size() == c.slots.size());
+  if (!fits) throw std::invalid_argument("the checkpoint's array sizes do not fit this scene");
+  const auto n_prim = scene_.primitives.size();
+  for (const ContactSlot& slot : c.slots) {
+    const bool wall = slot.key.is_wall();
+    if (slot.primitive_a >= n_prim || (wall ? slot.primitive_b >= 4 : slot.primitive_b >= n_prim) ||
+        slot.key.body_a >= n || (!wall && slot.key.body_b >= n))
+      throw std::invalid_argument("the checkpoint's contact list names primitives this scene does not have");
+  }
+  if (c.dt_s != settings_.dt_s) throw std::invalid_argument("the checkpoint was written with another run.dt");
+  step_ = c.step;
+  evaluations_ = c.evaluations;
+  state_ = c.state;
+  velocity_next_ = c.velocity_next;
+  acceleration_prev_ = c.acceleration_prev;
+  external_prev_ = c.external_prev;
+  list_.restore(c.slots, c.skin_m, c.build_count, c.reference_position);
+  history_ = c.history;
+  damping_j_ = c.damping_j;
+  slip_j_ = c.slip_j;
+  external_j_ = c.external_j;
+  total0_j_ = c.total0_j;
+  row_ = c.row;
+  workspace_ = ForceWorkspace{};  // its per-build caches belong to the replaced list
+}
+
 std::string CentralDifference::statistics() const {
   std::ostringstream s;
-  s << "central-difference: steps " << step_ << ", force evaluations " << evaluations_ << ", contact list builds "
-    << list_.build_count << ", candidate slots " << list_.slots.size();
+  s << "central-difference: steps " << step_ << ", force evaluations " << evaluations_
+    << ", contact list builds " << list_.build_count << ", candidate slots " << list_.slots.size();
   return s.str();
 }
 

@@ -28,9 +28,32 @@ struct CentralDifferenceSettings {
   const void* load_context = nullptr;
 };
 
+// Everything the stepper carries from one step to the next, for an exact restart (a restored
+// stepper continues bit for bit as the original would have). Scratch arrays are not included.
+struct CentralDifferenceCheckpoint {
+  std::uint64_t step = 0;
+  std::uint64_t evaluations = 0;
+  double dt_s = 0.0;
+  BodyStateArray state;                   // x_n and v_{n-1/2}
+  std::vector<double> velocity_next;      // v_{n+1/2}
+  std::vector<double> acceleration_prev;  // a_{n-1}
+  std::vector<double> external_prev;      // external generalized force at n
+  std::vector<ContactSlot> slots;         // the contact list ...
+  double skin_m = 0.0;
+  std::uint64_t build_count = 0;
+  std::vector<double> reference_position;  // ... and where it was built
+  std::vector<ContactHistory> history;     // committed, one per slot
+  double damping_j = 0.0;
+  double slip_j = 0.0;
+  double external_j = 0.0;
+  double total0_j = 0.0;
+  LedgerRow row;
+};
+
 class CentralDifference : public Stepper {
  public:
-  CentralDifference(const Scene& scene, const BodyStateArray& initial, const CentralDifferenceSettings& settings);
+  CentralDifference(const Scene& scene, const BodyStateArray& initial,
+                    const CentralDifferenceSettings& settings);
 
   void advance_to(std::uint64_t step) override;
   std::uint64_t step() const override { return step_; }
@@ -42,6 +65,10 @@ class CentralDifference : public Stepper {
   // For tests and the ARKODE comparison: the committed history and list.
   const ContactList& contact_list() const { return list_; }
 
+  CentralDifferenceCheckpoint checkpoint() const;
+  // Replaces the whole carried state; throws std::invalid_argument when the sizes do not fit the scene.
+  void restore(const CentralDifferenceCheckpoint& c);
+
  private:
   void evaluate(bool startup);
   void kick_drift();
@@ -49,11 +76,12 @@ class CentralDifference : public Stepper {
 
   const Scene& scene_;
   CentralDifferenceSettings settings_;
-  BodyStateArray state_;             // x_n and v_{n-1/2}
-  std::vector<double> velocity_next_;  // v_{n+1/2}
+  BodyStateArray state_;                   // x_n and v_{n-1/2}
+  std::vector<double> velocity_next_;      // v_{n+1/2}
   std::vector<double> acceleration_prev_;  // a_{n-1} (free bodies)
   std::vector<double> dashpot_velocity_;
-  std::vector<double> external_prev_;  // external generalized force at n-1 (loads; minus contact force on movers)
+  std::vector<double>
+      external_prev_;  // external generalized force at n-1 (loads; minus contact force on movers)
   std::vector<double> external_now_;
   ContactList list_;
   std::vector<ContactHistory> history_;

@@ -165,6 +165,14 @@ void ContactList::build(const Scene& scene, const StateView& state, std::vector<
   remap_slots(history, previous_index, ContactHistory{});
 }
 
+void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_skin_m, std::uint64_t saved_build_count,
+                          std::vector<double> saved_reference_position) {
+  slots = std::move(saved_slots);
+  skin_m = saved_skin_m;
+  build_count = saved_build_count;
+  reference_position_ = std::move(saved_reference_position);
+}
+
 double default_skin(const Scene& scene) {
   double r_min = 1e300;
   for (const PrimitiveRef& p : scene.primitives)

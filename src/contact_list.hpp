@@ -70,6 +70,12 @@ class ContactList {
 
   bool needs_rebuild(const Scene& scene, const StateView& state) const;
 
+  // For checkpoints: the positions of the last build, and an exact restore of slots, skin, build
+  // count and those positions (the scratch grid and boxes are rebuilt on the next build).
+  const std::vector<double>& reference_position() const { return reference_position_; }
+  void restore(std::vector<ContactSlot> saved_slots, double saved_skin_m, std::uint64_t saved_build_count,
+               std::vector<double> saved_reference_position);
+
  private:
   std::vector<double> reference_position_;  // 3N at the last build
   CellGrid grid_;

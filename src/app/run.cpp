@@ -1,19 +1,26 @@
 #include "run.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
-#include <unistd.h>
 
+#include "atomic_file.hpp"
 #include "bodies_csv.hpp"
+#include "checkpoint.hpp"
 #include "contact_list.hpp"
 #include "force_evaluation.hpp"
 #include "generate_mode.hpp"
 #include "input_error.hpp"
 #include "run_output.hpp"
+#include "vtk_output.hpp"
 
 namespace dem2d {
 
@@ -33,10 +40,148 @@ std::string resolve_path(const RunConfig& config, const std::string& path) {
 
 double turnover(const LedgerRow& r, const LedgerRow& r0) {
   return std::abs(r0.kinetic_j) + std::abs(r.kinetic_j) + std::abs(r.spring_j) + std::abs(r0.spring_j) +
-         std::abs(r.damping_j) + std::abs(r.slip_j) + std::abs(r.external_work_j) + std::abs(r.potential_j - r0.potential_j);
+         std::abs(r.damping_j) + std::abs(r.slip_j) + std::abs(r.external_work_j) +
+         std::abs(r.potential_j - r0.potential_j);
+}
+
+// history.csv rows, appended and flushed one by one (the format of run_output.hpp).
+class HistoryAppender {
+ public:
+  // Fresh: header only. Restart: header and the rows of `keep_from` with step <= last_step.
+  HistoryAppender(const std::string& path, const std::string& keep_from, std::uint64_t last_step,
+                  std::uint64_t output_every, bool restart) {
+    std::string kept = std::string(kHistoryHeader) + "\n";
+    if (restart) {
+      std::ifstream in(keep_from);
+      std::string line;
+      bool header = true;
+      while (std::getline(in, line)) {
+        if (header) {
+          header = false;
+          continue;
+        }
+        std::uint64_t step = 0;
+        try {
+          step = std::stoull(line.substr(0, line.find(',')));
+        } catch (...) {
+          break;  // a row cut off by a kill
+        }
+        if (step > last_step || std::count(line.begin(), line.end(), ',') != 14) break;
+        // The final row of a shorter run (step = its run.steps, off the output grid) is dropped, so
+        // the continued history has the rows an uninterrupted run would have.
+        if (step % output_every != 0) continue;
+        kept += line + "\n";
+      }
+    }
+    {
+      AtomicFile f(path);
+      f.stream() << kept;
+      f.commit();
+    }
+    out_.open(path, std::ios::app);
+    if (!out_) throw std::runtime_error("cannot append to '" + path + "'");
+  }
+  void write(const LedgerRow& row) {
+    out_ << history_row_text(row) << "\n";
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+std::uint64_t next_multiple(std::uint64_t step, std::uint64_t every) {
+  return every == 0 ? UINT64_MAX : (step / every + 1) * every;
+}
+
+// The watchdog names a body: the first with a non-finite state, else the one of the largest overlap.
+std::string blow_up_body(const Scene& scene, const BodyStateArray& s, std::uint32_t overlap_body) {
+  for (std::size_t i = 0; i < s.body_count; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(s.position()[3 * i + c]) || !std::isfinite(s.velocity()[3 * i + c]))
+        return "body " + std::to_string(scene.bodies[i].user_id) + " is the first with a non-finite state";
+  if (overlap_body < scene.bodies.size())
+    return "body " + std::to_string(scene.bodies[overlap_body].user_id) + " has the largest overlap";
+  return "";
 }
 
 }  // namespace
+
+std::string encode_checkpoint(const RunCheckpoint& c) {
+  CheckpointWriter w;
+  const CentralDifferenceCheckpoint& s = c.stepper;
+  w.u64(c.scene_fingerprint);
+  w.row(c.row0);
+  w.u64(s.step);
+  w.u64(s.evaluations);
+  w.f64(s.dt_s);
+  w.u64(s.state.body_count);
+  w.doubles(s.state.data);
+  w.doubles(s.velocity_next);
+  w.doubles(s.acceleration_prev);
+  w.doubles(s.external_prev);
+  w.slots(s.slots);
+  w.f64(s.skin_m);
+  w.u64(s.build_count);
+  w.doubles(s.reference_position);
+  w.history(s.history);
+  w.f64(s.damping_j);
+  w.f64(s.slip_j);
+  w.f64(s.external_j);
+  w.f64(s.total0_j);
+  w.row(s.row);
+  return w.payload();
+}
+
+RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& name) {
+  CheckpointReader r(payload, name);
+  RunCheckpoint c;
+  CentralDifferenceCheckpoint& s = c.stepper;
+  c.scene_fingerprint = r.u64();
+  c.row0 = r.row();
+  s.step = r.u64();
+  s.evaluations = r.u64();
+  s.dt_s = r.f64();
+  s.state.body_count = static_cast<std::size_t>(r.u64());
+  s.state.data = r.doubles();
+  s.velocity_next = r.doubles();
+  s.acceleration_prev = r.doubles();
+  s.external_prev = r.doubles();
+  s.slots = r.slots();
+  s.skin_m = r.f64();
+  s.build_count = r.u64();
+  s.reference_position = r.doubles();
+  s.history = r.history();
+  s.damping_j = r.f64();
+  s.slip_j = r.f64();
+  s.external_j = r.f64();
+  s.total0_j = r.f64();
+  s.row = r.row();
+  r.finish();
+  return c;
+}
+
+RunCheckpoint load_checkpoint(const std::string& path, const PreparedRun& run) {
+  RunCheckpoint c = decode_checkpoint(read_checkpoint_file(path), path);
+  if (c.scene_fingerprint != scene_fingerprint(run.scene))
+    throw InputError("checkpoint '" + path +
+                     "' was written for another scene (bodies, masses or shapes differ from " +
+                     "this config's bodies file)");
+  if (c.stepper.dt_s != run.dt_s) {
+    std::ostringstream m;
+    m.precision(17);
+    m << "checkpoint '" << path << "' was written with dt = " << c.stepper.dt_s
+      << " s, this run has dt = " << run.dt_s << " s: give the same run.dt (or run.dt_factor)";
+    throw InputError(m.str());
+  }
+  if (c.stepper.state.body_count != run.scene.bodies.size() ||
+      c.stepper.state.data.size() != 6 * run.scene.bodies.size())
+    throw InputError("checkpoint '" + path + "' is corrupted: its body state does not fit the scene");
+  if (c.stepper.step >= run.steps)
+    throw InputError("checkpoint '" + path + "' is at step " + std::to_string(c.stepper.step) +
+                     ", not before run.steps = " + std::to_string(run.steps) + ": nothing to continue");
+  return c;
+}
 
 void build_scene(const RunConfig& config, Scene& scene) {
   scene.domain = config.domain;
@@ -67,13 +212,14 @@ void choose_time_step(const RunConfig& config, PreparedRun& run, std::uint64_t d
   if (config.dt_s > 0.0) {
     run.dt_s = config.dt_s;
   } else {
-    if (!std::isfinite(dt_c)) throw InputError("run.dt = 0 but no free body gives a critical time step: set run.dt");
+    if (!std::isfinite(dt_c))
+      throw InputError("run.dt = 0 but no free body gives a critical time step: set run.dt");
     run.dt_s = config.dt_factor * dt_c;
   }
   if (std::isfinite(dt_c) && run.dt_s > dt_c && !config.allow_unstable) {
     std::ostringstream s;
-    s << "run.dt = " << run.dt_s << " s is above the critical time step " << dt_c << " s (" << run.critical.mode
-      << " mode); use a smaller dt, or set run.allow_unstable = true";
+    s << "run.dt = " << run.dt_s << " s is above the critical time step " << dt_c << " s ("
+      << run.critical.mode << " mode); use a smaller dt, or set run.allow_unstable = true";
     throw InputError(s.str());
   }
   if (config.steps > 0)
@@ -117,8 +263,9 @@ PreparedRun prepare_compute_run(const RunConfig& config) {
     if (box.lo.x < d.xmin_m - slack || box.hi.x > d.xmax_m + slack || box.lo.y < d.ymin_m - slack ||
         box.hi.y > d.ymax_m + slack) {
       std::ostringstream s;
-      s << "body " << run.scene.bodies[ref.body].user_id << " (shape " << ref.shape << ") lies outside the domain ["
-        << d.xmin_m << ", " << d.xmax_m << "] x [" << d.ymin_m << ", " << d.ymax_m << "]";
+      s << "body " << run.scene.bodies[ref.body].user_id << " (shape " << ref.shape
+        << ") lies outside the domain [" << d.xmin_m << ", " << d.xmax_m << "] x [" << d.ymin_m << ", "
+        << d.ymax_m << "]";
       throw InputError(s.str());
     }
   }
@@ -136,11 +283,13 @@ PreparedRun prepare_compute_run(const RunConfig& config) {
     for (const ContactRecord& c : res.contacts) {
       const ContactSlot& slot = list.slots[c.slot];
       const double ra = run.scene.primitives[slot.primitive_a].characteristic_radius_m;
-      const double rb = slot.key.is_wall() ? ra : run.scene.primitives[slot.primitive_b].characteristic_radius_m;
+      const double rb =
+          slot.key.is_wall() ? ra : run.scene.primitives[slot.primitive_b].characteristic_radius_m;
       if (c.overlap_m / std::min(ra, rb) > 0.5) {
         std::ostringstream s;
         s << "bodies " << run.scene.bodies[slot.key.body_a].user_id << " and "
-          << (slot.key.is_wall() ? std::string("the wall") : std::to_string(run.scene.bodies[slot.key.body_b].user_id))
+          << (slot.key.is_wall() ? std::string("the wall")
+                                 : std::to_string(run.scene.bodies[slot.key.body_b].user_id))
           << " start overlapped by " << c.overlap_m << " m, " << c.overlap_m / std::min(ra, rb)
           << " of the smaller radius (at most 0.5 is allowed): the first step would explode";
         throw InputError(s.str());
@@ -151,8 +300,13 @@ PreparedRun prepare_compute_run(const RunConfig& config) {
   return run;
 }
 
-Progress::Progress(const std::string& mode, std::uint64_t total_steps, double dt_s)
-    : enabled_(mode != "off"), tty_(::isatty(2) != 0), total_(total_steps), dt_(dt_s), start_(now_s()) {
+Progress::Progress(const std::string& mode, std::uint64_t total_steps, double dt_s, std::uint64_t first_step)
+    : enabled_(mode != "off"),
+      tty_(::isatty(2) != 0),
+      total_(total_steps),
+      first_(first_step),
+      dt_(dt_s),
+      start_(now_s()) {
   if (mode == "on") enabled_ = true;
 }
 
@@ -163,12 +317,12 @@ void Progress::update(std::uint64_t step, double energy_error_j, double turnover
   if (!force && t - last_ < interval) return;
   last_ = t;
   const double elapsed = t - start_;
-  const double rate = elapsed > 0 ? static_cast<double>(step) / elapsed : 0.0;
+  const double rate = elapsed > 0 ? static_cast<double>(step - std::min(step, first_)) / elapsed : 0.0;
   const double left = rate > 0 ? static_cast<double>(total_ - std::min(step, total_)) / rate : 0.0;
   std::ostringstream s;
-  s << "step " << step << "/" << total_ << "  t = " << std::setprecision(4) << static_cast<double>(step) * dt_ << " s  "
-    << std::setprecision(3) << rate << " steps/s  " << std::fixed << std::setprecision(0) << left << " s left  "
-    << std::defaultfloat << std::setprecision(3) << "energy_error " << energy_error_j << " J ("
+  s << "step " << step << "/" << total_ << "  t = " << std::setprecision(4) << static_cast<double>(step) * dt_
+    << " s  " << std::setprecision(3) << rate << " steps/s  " << std::fixed << std::setprecision(0) << left
+    << " s left  " << std::defaultfloat << std::setprecision(3) << "energy_error " << energy_error_j << " J ("
     << (turnover_j > 0 ? energy_error_j / turnover_j : 0.0) << " of turnover)";
   if (tty_)
     std::cerr << "\r" << s.str() << "\033[K" << std::flush;
@@ -181,42 +335,100 @@ void Progress::finish() {
 }
 
 LedgerRow integrate_run(const RunConfig& config, const PreparedRun& run, const std::string& out_dir,
-                        const RunObserver& observer) {
+                        const RunObserver& observer, const RunCheckpoint* restart,
+                        const std::string& restart_path) {
   namespace fs = std::filesystem;
-  const std::string dir = fs::path(out_dir).string();
+  const fs::path dir(out_dir);
   std::unique_ptr<Stepper> stepper = make_stepper(run.scene, run.initial, stepper_choice(config, run.dt_s));
-  HistoryWriter history((fs::path(dir) / "history.csv").string());
+  auto* central = dynamic_cast<CentralDifference*>(stepper.get());
+  if (restart) {
+    if (!central) throw InputError("--restart is supported under run.integrator = central-difference only");
+    try {
+      central->restore(restart->stepper);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("checkpoint '" + restart_path + "' does not fit this run: " + e.what());
+    }
+  }
+  const std::uint64_t first = stepper->step();
+  std::string keep_from = (dir / "history.csv").string();
+  if (restart) {
+    const fs::path beside = fs::path(restart_path).parent_path() / "history.csv";
+    if (fs::exists(beside)) keep_from = beside.string();
+  }
+  HistoryAppender history((dir / "history.csv").string(), keep_from, first, config.output_every,
+                          restart != nullptr);
   LedgerRow row = stepper->row();
-  const LedgerRow row0 = row;
-  history.write(row);
+  const LedgerRow row0 = restart ? restart->row0 : row;
+  if (!restart) history.write(row);
   if (observer.on_row) observer.on_row(row, *stepper);
-  Progress progress(config.progress, run.steps, run.dt_s);
+  Progress progress(config.progress, run.steps, run.dt_s, first);
+
+  const fs::path vtk_dir = dir / "vtk";
+  std::vector<std::pair<std::string, double>> vtk_entries;
+  auto write_vtk = [&](std::uint64_t step) {
+    const std::string name = vtp_file_name(step);
+    const std::vector<ContactRecord> contacts = stepper->contacts();
+    const std::vector<ContactSlot> none;
+    const std::vector<ContactSlot>& slots = central ? central->contact_list().slots : none;
+    write_vtp((vtk_dir / name).string(), run.scene, stepper->synchronized_state(), contacts, slots);
+    vtk_entries.emplace_back(name, static_cast<double>(step) * run.dt_s);
+    write_pvd((vtk_dir / "run.pvd").string(), vtk_entries);
+  };
+  if (config.vtk_every > 0) {
+    fs::create_directories(vtk_dir);
+    if (restart) {
+      for (std::uint64_t k = 0; k <= first; k += config.vtk_every)
+        if (fs::exists(vtk_dir / vtp_file_name(k)))
+          vtk_entries.emplace_back(vtp_file_name(k), static_cast<double>(k) * run.dt_s);
+      write_pvd((vtk_dir / "run.pvd").string(), vtk_entries);
+    } else {
+      write_vtk(0);
+    }
+  }
+  auto write_checkpoint = [&](const std::string& name) {
+    if (!central) return;
+    RunCheckpoint c;
+    c.scene_fingerprint = scene_fingerprint(run.scene);
+    c.row0 = row0;
+    c.stepper = central->checkpoint();
+    write_checkpoint_file((dir / name).string(), encode_checkpoint(c));
+  };
   auto write_final = [&]() {
     const BodyStateArray s = stepper->synchronized_state();
-    write_state_csv((fs::path(dir) / "state.csv").string(), run.scene, s);
-    write_bodies_csv((fs::path(dir) / "bodies.csv").string(), run.scene, s);
+    write_state_csv((dir / "state.csv").string(), run.scene, s);
+    write_bodies_csv((dir / "bodies.csv").string(), run.scene, s);
   };
   try {
-    std::uint64_t step = 0;
+    std::uint64_t step = first;
     while (step < run.steps) {
-      step = std::min(run.steps, step + config.output_every);
+      step = std::min({run.steps, next_multiple(step, config.output_every),
+                       next_multiple(step, config.checkpoint_every), next_multiple(step, config.vtk_every)});
       stepper->advance_to(step);
-      row = stepper->row();
-      history.write(row);
-      const double turn = turnover(row, row0);
-      if (config.max_energy_error > 0.0 && std::abs(row.energy_error_j) > config.max_energy_error * turn && turn > 0.0) {
-        std::ostringstream s;
-        s << "energy_error " << row.energy_error_j << " J is " << std::abs(row.energy_error_j) / turn
-          << " of the energy turnover at step " << row.step << ", above run.max_energy_error = " << config.max_energy_error;
-        throw BlowUp(s.str(), row.step, row.max_overlap_body);
+      if (step % config.output_every == 0 || step == run.steps) {
+        row = stepper->row();
+        history.write(row);
+        const double turn = turnover(row, row0);
+        if (config.max_energy_error > 0.0 && std::abs(row.energy_error_j) > config.max_energy_error * turn &&
+            turn > 0.0) {
+          std::ostringstream s;
+          s << "energy_error " << row.energy_error_j << " J is " << std::abs(row.energy_error_j) / turn
+            << " of the energy turnover at step " << row.step
+            << ", above run.max_energy_error = " << config.max_energy_error;
+          throw BlowUp(s.str(), row.step, row.max_overlap_body);
+        }
+        if (observer.on_row) observer.on_row(row, *stepper);
+        progress.update(step, row.energy_error_j, turn, step == run.steps);
       }
-      if (observer.on_row) observer.on_row(row, *stepper);
-      progress.update(step, row.energy_error_j, turn, step == run.steps);
+      if (config.vtk_every > 0 && step % config.vtk_every == 0) write_vtk(step);
+      if (config.checkpoint_every > 0 && step % config.checkpoint_every == 0) write_checkpoint("checkpoint");
     }
-  } catch (const BlowUp&) {
+  } catch (const BlowUp& e) {
     progress.finish();
     write_final();
-    throw;
+    write_checkpoint("checkpoint_blowup");
+    const std::string body = blow_up_body(run.scene, stepper->synchronized_state(), e.body);
+    if (body.empty()) throw;
+    throw BlowUp(std::string(e.what()) + " (" + body + ")", e.step, e.body);
   }
   progress.finish();
   write_final();
@@ -227,28 +439,42 @@ LedgerRow integrate_run(const RunConfig& config, const PreparedRun& run, const s
 int run_program(int argc, const char* const* argv) {
   RunConfig config;
   std::string help;
+  std::string restart_path;
   try {
-    if (!parse_command_line(argc, argv, config, help)) {
+    if (!parse_command_line(argc, argv, config, help, &restart_path)) {
       std::cout << help;
       for (const std::string& name : arkode_table_names()) std::cout << "  " << name << "\n";
       return 0;
     }
     if (config.mode == "generate") return run_generate_mode(config);
+    if (!restart_path.empty() && config.integrator == "arkode")
+      throw InputError(
+          "--restart is not supported under run.integrator = arkode yet (central-difference only)");
+    if (!restart_path.empty() && config.mode != "compute")
+      throw InputError("--restart needs run.mode = compute");
     PreparedRun run = prepare_compute_run(config);
-    check_output_directory(config.output_dir, config.overwrite);
-    std::cout << "dem2d: " << run.scene.bodies.size() << " bodies (" << run.scene.free_body_count() << " free), "
-              << run.scene.primitives.size() << " primitives\n"
+    RunCheckpoint restart;
+    if (!restart_path.empty()) restart = load_checkpoint(restart_path, run);
+    // A restart continues in run.output, which normally holds the checkpoint: no overwrite needed.
+    const bool overwrite = config.overwrite || !restart_path.empty();
+    check_output_directory(config.output_dir, overwrite);
+    std::cout << "dem2d: " << run.scene.bodies.size() << " bodies (" << run.scene.free_body_count()
+              << " free), " << run.scene.primitives.size() << " primitives\n"
               << "critical time step " << run.critical.dt_s << " s (" << run.critical.mode << " mode, omega "
-              << run.critical.omega_rad_s << " rad/s, zeta " << run.critical.zeta << "); dt = " << run.dt_s << " s ("
-              << run.dt_s / run.critical.dt_s << " of critical), " << run.steps << " steps, integrator " << config.integrator
-              << "\n";
-    prepare_output_directory(config.output_dir, config.overwrite);
+              << run.critical.omega_rad_s << " rad/s, zeta " << run.critical.zeta << "); dt = " << run.dt_s
+              << " s (" << run.dt_s / run.critical.dt_s << " of critical), " << run.steps
+              << " steps, integrator " << config.integrator << "\n";
+    if (!restart_path.empty())
+      std::cout << "restarting from '" << restart_path << "' at step " << restart.stepper.step << "\n";
+    prepare_output_directory(config.output_dir, overwrite);
     try {
-      const LedgerRow last = integrate_run(config, run, config.output_dir);
+      const LedgerRow last = integrate_run(config, run, config.output_dir, {},
+                                           restart_path.empty() ? nullptr : &restart, restart_path);
       std::cout << "done: step " << last.step << ", energy_error " << last.energy_error_j << " J; output in "
                 << config.output_dir << "\n";
     } catch (const BlowUp& e) {
-      std::cerr << "dem2d: the run blew up: " << e.what() << "\n(last state written to " << config.output_dir << ")\n";
+      std::cerr << "dem2d: the run blew up: " << e.what()
+                << "\n(last state, bodies and checkpoint_blowup written to " << config.output_dir << ")\n";
       return 3;
     }
   } catch (const InputError& e) {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "central_difference.hpp"
 #include "config.hpp"
 #include "critical_time_step.hpp"
 #include "energy_ledger.hpp"
@@ -31,19 +32,42 @@ void choose_time_step(const RunConfig& config, PreparedRun& run, std::uint64_t d
 
 StepperChoice stepper_choice(const RunConfig& config, double dt_s);
 
+// What OUTPUT/checkpoint holds (run.checkpoint_every; io/checkpoint.hpp frames it): the scene's
+// fingerprint, the run's row at step 0 (for the energy turnover of run.max_energy_error), and the
+// central-difference stepper's whole carried state. Compute mode draws no random numbers, so there is
+// no generator state to keep. ARKODE runs are not checkpointed yet (validate() refuses
+// run.checkpoint_every and run_program refuses --restart under run.integrator = arkode).
+struct RunCheckpoint {
+  std::uint64_t scene_fingerprint = 0;
+  LedgerRow row0;
+  CentralDifferenceCheckpoint stepper;
+};
+
+std::string encode_checkpoint(const RunCheckpoint& c);
+RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& name);
+// Reads, verifies (frame, checksum, scene, dt) and decodes; throws InputError.
+RunCheckpoint load_checkpoint(const std::string& path, const PreparedRun& run);
+
 struct RunObserver {
   std::function<void(const LedgerRow&, Stepper&)> on_row;  // after each history row
 };
 
 // Integrates a prepared run writing history.csv, state.csv and bodies.csv into out_dir (which must
-// exist). Returns the last row. Throws BlowUp after writing the last state.
+// exist), and checkpoint and vtk/ when asked. Returns the last row. Throws BlowUp after writing the
+// last state, bodies and (central difference) checkpoint_blowup.
+//
+// With restart (dem2d CONFIG --restart CHECKPOINT) the stepper continues from the checkpoint's step N
+// and history.csv is rewritten: its header and the rows with step <= N are kept from the history.csv
+// beside the checkpoint (out_dir's own when they are the same directory), then new rows are appended.
+// So a 2N-step run and an N-step run restarted to 2N give identical history.csv and state.csv.
 LedgerRow integrate_run(const RunConfig& config, const PreparedRun& run, const std::string& out_dir,
-                        const RunObserver& observer = {});
+                        const RunObserver& observer = {}, const RunCheckpoint* restart = nullptr,
+                        const std::string& restart_path = "");
 
 // Progress on stderr: in place on a terminal, periodic lines otherwise.
 class Progress {
  public:
-  Progress(const std::string& mode, std::uint64_t total_steps, double dt_s);
+  Progress(const std::string& mode, std::uint64_t total_steps, double dt_s, std::uint64_t first_step = 0);
   void update(std::uint64_t step, double energy_error_j, double turnover_j, bool force = false);
   void finish();
 
@@ -51,6 +75,7 @@ class Progress {
   bool enabled_ = false;
   bool tty_ = false;
   std::uint64_t total_ = 0;
+  std::uint64_t first_ = 0;
   double dt_ = 0.0;
   double start_ = 0.0;
   double last_ = -1e9;

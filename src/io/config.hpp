@@ -50,6 +50,8 @@ struct RunConfig {
   int threads = 0;
   std::string critical_dt = "contact";
   std::string dashpot = "extrapolated";
+  std::uint64_t checkpoint_every = 0;  // steps; 0: off (central difference only)
+  std::uint64_t vtk_every = 0;         // steps; 0: off
   // [domain], [gravity], [material]
   Domain domain;
   Vec2 gravity_m_s2{0.0, -9.81};

@@ -1,0 +1,227 @@
+#include "checkpoint.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "atomic_file.hpp"
+#include "input_error.hpp"
+
+namespace dem2d {
+
+namespace {
+
+constexpr std::size_t kHeaderSize = 24;
+constexpr std::size_t kTrailerSize = 8;
+
+template <typename T>
+void hash_value(std::uint64_t& h, const T& v) {
+  h = fnv1a64(&v, sizeof v, h);
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= p[i];
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+std::uint64_t scene_fingerprint(const Scene& scene) {
+  std::uint64_t h = fnv1a64(nullptr, 0);
+  hash_value(h, static_cast<std::uint64_t>(scene.bodies.size()));
+  for (const Body& b : scene.bodies) {
+    hash_value(h, b.user_id);
+    hash_value(h, b.mass_kg);
+    hash_value(h, b.inertia_kg_m2);
+    hash_value(h, static_cast<std::uint8_t>(b.fixed));
+    hash_value(h, static_cast<std::uint64_t>(b.shapes.size()));
+    for (const Shape& s : b.shapes) {
+      hash_value(h, static_cast<int>(s.kind));
+      hash_value(h, s.radius_m);
+      hash_value(h, static_cast<std::uint64_t>(s.vertices.size()));
+    }
+  }
+  hash_value(h, static_cast<std::uint64_t>(scene.primitives.size()));
+  return h;
+}
+
+void CheckpointWriter::doubles(const std::vector<double>& v) {
+  u64(v.size());
+  if (!v.empty()) raw(v.data(), v.size() * sizeof(double));
+}
+
+void CheckpointWriter::slots(const std::vector<ContactSlot>& v) {
+  u64(v.size());
+  for (const ContactSlot& s : v) {
+    u64(s.key.body_a);
+    u64(s.key.shape_a);
+    u64(s.key.body_b);
+    u64(s.key.shape_b);
+    u64(s.key.slot);
+    u64(s.primitive_a);
+    u64(s.primitive_b);
+    u64(s.slot_count);
+    f64(s.normal_damping_n_s_m);
+    f64(s.shear_damping_n_s_m);
+    f64(s.effective_mass_kg);
+  }
+}
+
+void CheckpointWriter::history(const std::vector<ContactHistory>& v) {
+  u64(v.size());
+  for (const ContactHistory& h : v) {
+    f64(h.shear_displacement_m);
+    f64(h.normal_damping_force_n);
+    f64(h.shear_damping_force_n);
+    f64(h.shear_spring_force_n);
+  }
+}
+
+void CheckpointWriter::row(const LedgerRow& r) {
+  u64(r.step);
+  for (double v : {r.time_s, r.kinetic_j, r.potential_j, r.spring_j, r.damping_j, r.slip_j, r.external_work_j,
+                   r.energy_error_j, r.unbalanced_force_n, r.max_unbalanced_force_n, r.mean_speed_m_s,
+                   r.max_speed_m_s, r.max_overlap_ratio})
+    f64(v);
+  u64(r.contacts);
+  u64(r.max_overlap_body);
+}
+
+void CheckpointReader::raw(void* p, std::size_t n) {
+  if (payload_.size() - pos_ < n)
+    throw InputError("checkpoint '" + name_ + "' is corrupted: its payload ends early");
+  std::memcpy(p, payload_.data() + pos_, n);
+  pos_ += n;
+}
+
+std::size_t CheckpointReader::count(std::size_t element_size) {
+  const std::uint64_t n = u64();
+  if (n > (payload_.size() - pos_) / element_size)
+    throw InputError("checkpoint '" + name_ + "' is corrupted: an array is longer than the file");
+  return static_cast<std::size_t>(n);
+}
+
+std::uint64_t CheckpointReader::u64() {
+  std::uint64_t v = 0;
+  raw(&v, sizeof v);
+  return v;
+}
+
+double CheckpointReader::f64() {
+  double v = 0.0;
+  raw(&v, sizeof v);
+  return v;
+}
+
+std::vector<double> CheckpointReader::doubles() {
+  std::vector<double> v(count(sizeof(double)));
+  if (!v.empty()) raw(v.data(), v.size() * sizeof(double));
+  return v;
+}
+
+std::vector<ContactSlot> CheckpointReader::slots() {
+  std::vector<ContactSlot> v(count(88));
+  auto u32 = [this]() {
+    const std::uint64_t x = u64();
+    if (x > 0xFFFFFFFFull)
+      throw InputError("checkpoint '" + name_ + "' is corrupted: a slot index is out of range");
+    return static_cast<std::uint32_t>(x);
+  };
+  for (ContactSlot& s : v) {
+    s.key.body_a = u32();
+    s.key.shape_a = u32();
+    s.key.body_b = u32();
+    s.key.shape_b = u32();
+    s.key.slot = u32();
+    s.primitive_a = u32();
+    s.primitive_b = u32();
+    s.slot_count = u32();
+    s.normal_damping_n_s_m = f64();
+    s.shear_damping_n_s_m = f64();
+    s.effective_mass_kg = f64();
+  }
+  return v;
+}
+
+std::vector<ContactHistory> CheckpointReader::history() {
+  std::vector<ContactHistory> v(count(32));
+  for (ContactHistory& h : v) {
+    h.shear_displacement_m = f64();
+    h.normal_damping_force_n = f64();
+    h.shear_damping_force_n = f64();
+    h.shear_spring_force_n = f64();
+  }
+  return v;
+}
+
+LedgerRow CheckpointReader::row() {
+  LedgerRow r;
+  r.step = u64();
+  for (double* v : {&r.time_s, &r.kinetic_j, &r.potential_j, &r.spring_j, &r.damping_j, &r.slip_j,
+                    &r.external_work_j, &r.energy_error_j, &r.unbalanced_force_n, &r.max_unbalanced_force_n,
+                    &r.mean_speed_m_s, &r.max_speed_m_s, &r.max_overlap_ratio})
+    *v = f64();
+  r.contacts = static_cast<std::size_t>(u64());
+  const std::uint64_t body = u64();
+  if (body > 0xFFFFFFFFull)
+    throw InputError("checkpoint '" + name_ + "' is corrupted: a body index is out of range");
+  r.max_overlap_body = static_cast<std::uint32_t>(body);
+  return r;
+}
+
+void CheckpointReader::finish() const {
+  if (pos_ != payload_.size())
+    throw InputError("checkpoint '" + name_ + "' is corrupted: it has trailing bytes");
+}
+
+void write_checkpoint_file(const std::string& path, const std::string& payload) {
+  std::string frame(kCheckpointMagic, 8);
+  const std::uint32_t version = kCheckpointVersion;
+  const std::uint32_t zero = 0;
+  const std::uint64_t size = payload.size();
+  const std::uint64_t sum = fnv1a64(payload.data(), payload.size());
+  frame.append(reinterpret_cast<const char*>(&version), 4);
+  frame.append(reinterpret_cast<const char*>(&zero), 4);
+  frame.append(reinterpret_cast<const char*>(&size), 8);
+  AtomicFile f(path);
+  f.stream().write(frame.data(), static_cast<std::streamsize>(frame.size()));
+  f.stream().write(payload.data(), static_cast<std::streamsize>(payload.size()));
+  f.stream().write(reinterpret_cast<const char*>(&sum), 8);
+  f.commit();
+}
+
+std::string read_checkpoint_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open the checkpoint '" + path + "'");
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string text = s.str();
+  const std::string what = "checkpoint '" + path + "'";
+  if (text.size() < 8 || text.compare(0, 8, kCheckpointMagic, 8) != 0)
+    throw InputError(what + " is not a dem2d checkpoint (no DEM2DCKP magic at its start)");
+  if (text.size() < kHeaderSize + kTrailerSize)
+    throw InputError(what + " is truncated (" + std::to_string(text.size()) + " bytes)");
+  std::uint32_t version = 0;
+  std::uint64_t size = 0;
+  std::memcpy(&version, text.data() + 8, 4);
+  std::memcpy(&size, text.data() + 16, 8);
+  if (version != kCheckpointVersion)
+    throw InputError(what + " has format version " + std::to_string(version) + "; this dem2d reads version " +
+                     std::to_string(kCheckpointVersion));
+  if (size != text.size() - kHeaderSize - kTrailerSize)
+    throw InputError(what + " is truncated or padded: its header promises " + std::to_string(size) +
+                     " payload bytes, the file holds " +
+                     std::to_string(text.size() - kHeaderSize - kTrailerSize));
+  std::string payload = text.substr(kHeaderSize, static_cast<std::size_t>(size));
+  std::uint64_t sum = 0;
+  std::memcpy(&sum, text.data() + kHeaderSize + size, 8);
+  if (sum != fnv1a64(payload.data(), payload.size()))
+    throw InputError(what + " is corrupted: its checksum does not match");
+  return payload;
+}
+
+}  // namespace dem2d

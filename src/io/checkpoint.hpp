@@ -1,0 +1,75 @@
+// The checkpoint file: a binary frame around a payload of raw little-endian values, so doubles come
+// back bit for bit.
+//
+//   offset  size  field
+//   0       8     magic "DEM2DCKP"
+//   8       4     format version (kCheckpointVersion)
+//   12      4     zero
+//   16      8     payload size P (bytes)
+//   24      P     payload (what the run driver writes: run.hpp)
+//   24+P    8     FNV-1a 64 of the payload
+//
+// Files are written through AtomicFile (temporary name, then rename), so a run killed at any moment
+// leaves the previous complete checkpoint. read_checkpoint_file refuses (InputError) a file that is
+// too short, has another magic or version, a payload size that does not match the file size, or a
+// checksum that does not match.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "contact_list.hpp"
+#include "energy_ledger.hpp"
+#include "scene.hpp"
+
+namespace dem2d {
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr char kCheckpointMagic[9] = "DEM2DCKP";
+
+std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash = 1469598103934665603ull);
+
+// A hash of what a checkpoint must agree with: body count, each body's id, mass, inertia, fixed flag
+// and shapes. A checkpoint of another scene is refused with it.
+std::uint64_t scene_fingerprint(const Scene& scene);
+
+class CheckpointWriter {
+ public:
+  void u64(std::uint64_t v) { raw(&v, sizeof v); }
+  void f64(double v) { raw(&v, sizeof v); }
+  void doubles(const std::vector<double>& v);
+  void slots(const std::vector<ContactSlot>& v);
+  void history(const std::vector<ContactHistory>& v);
+  void row(const LedgerRow& r);
+  const std::string& payload() const { return payload_; }
+
+ private:
+  void raw(const void* p, std::size_t n) { payload_.append(static_cast<const char*>(p), n); }
+  std::string payload_;
+};
+
+// Reads what CheckpointWriter wrote; throws InputError naming the file when it runs out.
+class CheckpointReader {
+ public:
+  CheckpointReader(const std::string& payload, const std::string& name) : payload_(payload), name_(name) {}
+  std::uint64_t u64();
+  double f64();
+  std::vector<double> doubles();
+  std::vector<ContactSlot> slots();
+  std::vector<ContactHistory> history();
+  LedgerRow row();
+  void finish() const;  // throws unless every byte was read
+
+ private:
+  void raw(void* p, std::size_t n);
+  std::size_t count(std::size_t element_size);
+  const std::string& payload_;
+  std::string name_;
+  std::size_t pos_ = 0;
+};
+
+void write_checkpoint_file(const std::string& path, const std::string& payload);
+std::string read_checkpoint_file(const std::string& path);
+
+}  // namespace dem2d

@@ -1,0 +1,592 @@
+// dem2d-bench: throughput of the central-difference force pass on a settled dense bed of discs, and
+// the same deck under LAMMPS (issue 6).
+//
+// The deck (identical for dem2d and LAMMPS):
+//   discs, radii uniform in [0.5, 1.0] m, density 2650 kg/m^3 (mass rho pi r^2 per m thickness,
+//   inertia m r^2 / 2), linear spring-dashpot kn = 1e8 N/m, kt = 5e7 N/m, Coulomb friction mu = 0.5,
+//   no tangential dashpot, normal dashpot c = 2 zeta sqrt(m* kn) with zeta = 0.3 (LAMMPS: gamman =
+//   c / m* at the mean effective mass, so the two dashpots agree only on average), no tension clip
+//   (LAMMPS gran/hooke/history has none), gravity 9.81 m/s^2, frictionless undamped box walls of
+//   stiffness kn, dt = 0.1 of the critical step (critical_time_step.hpp).
+//
+// The bed: a tile of up to 1e4 discs is placed on a triangular lattice (pitch 2.02 m, the largest
+// diameter plus a small gap) and settled under gravity with zeta = 0.7 for a few thousand steps; it
+// is cached in CACHE/packing_TILE.csv (bodies_csv.hpp). Larger N are that tile repeated side by
+// side, so the bed stays 100 discs deep (the bottom overlap under the weight of the column is then
+// about 5% of a radius) and the cost per disc is comparable across N.
+//
+// Each case prints N, contacts per disc (coordination number 2 C / N of disc-disc overlaps, walls
+// excluded, counted geometrically as LAMMPS's compute contact/atom does), particle-steps per second,
+// ns per active contact per step, the peak resident memory added by the case per disc (VmHWM after
+// the case minus VmRSS before it, with the peak reset through /proc/self/clear_refs), and threads.
+#include <malloc.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "bodies_csv.hpp"
+#include "cell_grid.hpp"
+#include "central_difference.hpp"
+#include "critical_time_step.hpp"
+#include "force_evaluation.hpp"
+#include "make_stepper.hpp"
+#include "scene.hpp"
+
+namespace {
+
+using dem2d::BodyStateArray;
+using dem2d::Scene;
+
+constexpr double kPitch_m = 2.02;
+constexpr double kRadiusMin_m = 0.5;
+constexpr double kRadiusMax_m = 1.0;
+constexpr double kZeta = 0.3;
+constexpr double kSettleZeta = 0.7;
+constexpr double kDtFactor = 0.1;
+constexpr std::size_t kTileMax = 10000;
+
+struct Options {
+  std::vector<std::size_t> n{1000, 10000, 100000, 1000000};
+  std::vector<int> threads;  // empty: all cores
+  long steps = -1;           // -1: 2e7 / N clamped to [20, 1000]
+  long warmup = -1;          // -1: steps / 10, at least 5
+  long settle_steps = 6000;
+  bool vs_lammps = false;
+  bool compare = false;  // before/after switches of the force pass
+  bool arkode = true;
+  std::size_t arkode_max_n = 100000;
+  std::size_t lammps_max_n = 1000000;
+  std::string cache_dir = "out/bench";
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, sep))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* key) -> const char* {
+      const std::string k = std::string(key) + "=";
+      return a.rfind(k, 0) == 0 ? argv[i] + k.size() : nullptr;
+    };
+    if (const char* v = value("--n")) {
+      o.n.clear();
+      for (const auto& s : split(v, ',')) o.n.push_back(static_cast<std::size_t>(std::stod(s)));
+    } else if (const char* v2 = value("--threads")) {
+      o.threads.clear();
+      for (const auto& s : split(v2, ',')) o.threads.push_back(std::stoi(s));
+    } else if (const char* v3 = value("--steps")) {
+      o.steps = std::stol(v3);
+    } else if (const char* v4 = value("--warmup")) {
+      o.warmup = std::stol(v4);
+    } else if (const char* v5 = value("--settle-steps")) {
+      o.settle_steps = std::stol(v5);
+    } else if (const char* v6 = value("--cache-dir")) {
+      o.cache_dir = v6;
+    } else if (const char* v7 = value("--arkode-max-n")) {
+      o.arkode_max_n = static_cast<std::size_t>(std::stod(v7));
+    } else if (const char* v8 = value("--lammps-max-n")) {
+      o.lammps_max_n = static_cast<std::size_t>(std::stod(v8));
+    } else if (a == "--vs-lammps") {
+      o.vs_lammps = true;
+    } else if (a == "--compare") {
+      o.compare = true;
+    } else if (a == "--no-arkode") {
+      o.arkode = false;
+    } else if (a == "--help" || a == "-h") {
+      std::cout << "dem2d-bench [--n=1000,10000,...] [--steps=S] [--warmup=W] [--threads=1,2] [--vs-lammps]\n"
+                   "            [--compare] [--no-arkode] [--arkode-max-n=N] [--lammps-max-n=N]\n"
+                   "            [--settle-steps=S] [--cache-dir=out/bench]\n";
+      std::exit(0);
+    } else {
+      throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+    }
+  }
+  if (o.threads.empty()) o.threads.push_back(omp_get_num_procs());
+  for (int t : o.threads)
+    if (t < 1) throw std::invalid_argument("--threads: " + std::to_string(t) + " is not >= 1");
+  return o;
+}
+
+dem2d::Material deck_material(double zeta) {
+  dem2d::Material m;
+  m.density_kg_m3 = 2650.0;
+  m.normal_stiffness_n_m = 1e8;
+  m.shear_stiffness_n_m = 5e7;
+  m.normal_damping_ratio = zeta;
+  m.shear_damping_ratio = -1.0;
+  m.shear_damping_n_s_m = 0.0;
+  m.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
+  m.clip_tension = false;
+  return m;
+}
+
+// ---- memory --------------------------------------------------------------------------------------
+
+long status_kib(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const std::string k = key;
+  while (std::getline(in, line))
+    if (line.rfind(k, 0) == 0) return std::stol(line.substr(k.size() + 1));
+  return 0;
+}
+
+long reset_peak_and_rss_kib() {
+  malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
+  return status_kib("VmRSS");
+}
+
+// ---- the bed --------------------------------------------------------------------------------------
+
+struct Bed {
+  Scene scene;
+  BodyStateArray state;
+};
+
+struct TileShape {
+  std::size_t columns = 0;
+  std::size_t rows = 0;
+  double width_m = 0.0;
+  double height_m = 0.0;
+};
+
+TileShape tile_shape(std::size_t n) {
+  TileShape t;
+  t.columns = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
+  t.rows = (n + t.columns - 1) / t.columns;
+  t.width_m = static_cast<double>(t.columns) * kPitch_m + 0.5 * kPitch_m;
+  t.height_m = static_cast<double>(t.rows) * kPitch_m * std::sqrt(3.0) / 2.0 + kPitch_m;
+  return t;
+}
+
+void add_disc(Scene& scene, BodyStateArray& state, std::size_t i, dem2d::Vec2 c, double r, dem2d::Vec2 v,
+              double omega) {
+  dem2d::Shape s;
+  s.kind = dem2d::ShapeKind::circle;
+  s.p0 = c;
+  s.radius_m = r;
+  dem2d::Vec2 centroid;
+  dem2d::Body b = dem2d::make_body({s}, scene.material.density_kg_m3, centroid);
+  b.user_id = static_cast<std::int64_t>(i) + 1;
+  scene.bodies.push_back(std::move(b));
+  double* x = state.position();
+  double* u = state.velocity();
+  x[3 * i] = centroid.x;
+  x[3 * i + 1] = centroid.y;
+  x[3 * i + 2] = 0.0;
+  u[3 * i] = v.x;
+  u[3 * i + 1] = v.y;
+  u[3 * i + 2] = omega;
+}
+
+double deck_dt(const Scene& scene) { return kDtFactor * dem2d::critical_time_step(scene).dt_s; }
+
+// Geometric disc-disc overlaps (walls excluded).
+std::size_t overlapping_pairs(const Scene& scene, const BodyStateArray& state) {
+  const std::size_t n = state.body_count;
+  std::vector<dem2d::Aabb> boxes(n);
+  std::vector<std::uint32_t> group(n);
+  const dem2d::StateView v = state.view();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = scene.bodies[i].shapes[0].radius_m;
+    boxes[i] = {{v.x(i).x - r, v.x(i).y - r}, {v.x(i).x + r, v.x(i).y + r}};
+    group[i] = static_cast<std::uint32_t>(i);
+  }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  dem2d::CellGrid grid;
+  grid.find_pairs(boxes, group, pairs);
+  std::size_t count = 0;
+  for (const auto& [a, b] : pairs) {
+    const double rs = scene.bodies[a].shapes[0].radius_m + scene.bodies[b].shapes[0].radius_m;
+    if (dem2d::norm2(v.x(b) - v.x(a)) < rs * rs) ++count;
+  }
+  return count;
+}
+
+double kinetic_translational_j(const Scene& scene, const BodyStateArray& s) {
+  double e = 0.0;
+  const double* v = s.velocity();
+  for (std::size_t i = 0; i < s.body_count; ++i)
+    e += 0.5 * scene.bodies[i].mass_kg * (v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1]);
+  return e;
+}
+
+// Settles a tile of n discs, or loads it from the cache.
+Bed settled_tile(std::size_t n, const Options& o) {
+  const TileShape t = tile_shape(n);
+  const std::string path = o.cache_dir + "/packing_" + std::to_string(n) + ".csv";
+  Bed bed;
+  bed.scene.material = deck_material(kSettleZeta);
+  bed.scene.domain = {0.0, t.width_m, 0.0, t.height_m};
+  bed.scene.gravity_m_s2 = {0.0, -9.81};
+  if (std::filesystem::exists(path)) {
+    dem2d::BodiesFile f = dem2d::read_bodies_csv(path, bed.scene.material);
+    if (f.bodies.size() == n) {
+      bed.scene.bodies = std::move(f.bodies);
+      bed.state.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const dem2d::BodyInitial& b = f.initial[i];
+        double* x = bed.state.position();
+        double* v = bed.state.velocity();
+        x[3 * i] = b.position_m.x;
+        x[3 * i + 1] = b.position_m.y;
+        x[3 * i + 2] = b.theta_rad;
+        v[3 * i] = b.velocity_m_s.x;
+        v[3 * i + 1] = b.velocity_m_s.y;
+        v[3 * i + 2] = b.omega_rad_s;
+      }
+      bed.scene.finalize();
+      return bed;
+    }
+  }
+  std::mt19937_64 rng(20240606u + n);
+  auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  bed.state.resize(n);
+  const double row_pitch = kPitch_m * std::sqrt(3.0) / 2.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t row = i / t.columns;
+    const std::size_t col = i % t.columns;
+    const double x = (static_cast<double>(col) + 0.5 + (row % 2 ? 0.5 : 0.0)) * kPitch_m;
+    const double y = 0.5 * kPitch_m + static_cast<double>(row) * row_pitch;
+    const double r = kRadiusMin_m + (kRadiusMax_m - kRadiusMin_m) * uniform();
+    add_disc(bed.scene, bed.state, i, {x, y}, r, {0.0, 0.0}, 0.0);
+  }
+  bed.scene.finalize();
+  dem2d::StepperChoice choice;
+  choice.dt_s = 2.0 * deck_dt(bed.scene);  // 0.2 of critical while settling
+  const auto start = std::chrono::steady_clock::now();
+  // Free fall and collapse (longer for deeper tiles), then quench cycles: velocities are zeroed and
+  // the stepper restarted every 300 steps, which drains the sloshing energy of the bed.
+  const long free_steps =
+      static_cast<long>(static_cast<double>(o.settle_steps) * std::sqrt(static_cast<double>(t.rows) / 32.0));
+  auto stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+  stepper->advance_to(static_cast<std::uint64_t>(free_steps));
+  for (int cycle = 0; cycle < 12; ++cycle) {
+    bed.state = stepper->synchronized_state();
+    std::fill(bed.state.velocity(), bed.state.velocity() + 3 * n, 0.0);
+    stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+    stepper->advance_to(300);
+    const dem2d::LedgerRow row = stepper->row();
+    std::fprintf(stderr, "  settling %zu discs: quench %d, kinetic %.3g J, contacts %zu\n", n, cycle,
+                 row.kinetic_j, row.contacts);
+  }
+  // Start the benchmark from rest in the settled positions.
+  std::fill(bed.state.velocity(), bed.state.velocity() + 3 * n, 0.0);
+  std::filesystem::create_directories(o.cache_dir);
+  dem2d::write_bodies_csv(path, bed.scene, bed.state);
+  std::fprintf(stderr, "  settled %zu discs in %.1f s, cached in %s\n", n,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), path.c_str());
+  return bed;
+}
+
+// The bed of N discs: the tile repeated side by side; the deck material.
+Bed make_bed(std::size_t n, const Options& o) {
+  const std::size_t tiles = (n + kTileMax - 1) / kTileMax;
+  const std::size_t per_tile = (n + tiles - 1) / tiles;
+  const Bed tile = settled_tile(per_tile, o);
+  const double width = tile.scene.domain.width_m();
+  Bed bed;
+  bed.scene.material = deck_material(kZeta);
+  bed.scene.gravity_m_s2 = tile.scene.gravity_m_s2;
+  bed.scene.domain = {0.0, width * static_cast<double>(tiles), 0.0, tile.scene.domain.ymax_m};
+  bed.scene.bodies.reserve(tiles * per_tile);
+  bed.state.resize(tiles * per_tile);
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < tiles; ++k) {
+    for (std::size_t j = 0; j < per_tile; ++j, ++i) {
+      const dem2d::StateView v = tile.state.view();
+      const dem2d::Vec2 c = v.x(j) + dem2d::Vec2{width * static_cast<double>(k), 0.0};
+      add_disc(bed.scene, bed.state, i, c, tile.scene.bodies[j].shapes[0].radius_m, v.v(j), v.omega(j));
+    }
+  }
+  bed.scene.finalize();
+  return bed;
+}
+
+// ---- timing ---------------------------------------------------------------------------------------
+
+struct Measure {
+  double seconds = 0.0;
+  long steps = 0;
+  double mean_active_contacts = 0.0;
+  double contacts_per_disc = 0.0;
+  double kinetic_j = 0.0;
+  long peak_bytes = 0;
+  std::uint64_t checksum = 0;  // of the final state's bits
+};
+
+std::uint64_t state_hash(const BodyStateArray& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (double d : s.data) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    h = (h ^ bits) * 1099511628211ULL;
+  }
+  return h;
+}
+
+Measure run_central_difference(const Bed& bed, long warmup, long steps, long rss_before_kib) {
+  dem2d::StepperChoice choice;
+  choice.dt_s = deck_dt(bed.scene);
+  auto stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+  stepper->advance_to(static_cast<std::uint64_t>(warmup));
+  Measure m;
+  const auto start = std::chrono::steady_clock::now();
+  double contacts = 0.0;
+  const long chunk = std::max(1L, steps / 10);
+  for (long s = 0; s < steps; s += chunk) {
+    const long to = std::min(steps, s + chunk);
+    stepper->advance_to(static_cast<std::uint64_t>(warmup + to));
+    contacts += static_cast<double>(stepper->row().contacts) * static_cast<double>(to - s);
+  }
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.steps = steps;
+  m.mean_active_contacts = contacts / static_cast<double>(steps);
+  m.peak_bytes = (status_kib("VmHWM") - rss_before_kib) * 1024;
+  const BodyStateArray final_state = stepper->synchronized_state();
+  m.contacts_per_disc = 2.0 * static_cast<double>(overlapping_pairs(bed.scene, final_state)) /
+                        static_cast<double>(bed.state.body_count);
+  m.kinetic_j = kinetic_translational_j(bed.scene, final_state);
+  m.checksum = state_hash(final_state);
+  return m;
+}
+
+void print_line(const char* label, std::size_t n, const Measure& m, int threads) {
+  const double ps = static_cast<double>(n) * static_cast<double>(m.steps) / m.seconds;
+  const double ns_contact = 1e9 * m.seconds / (static_cast<double>(m.steps) * m.mean_active_contacts);
+  std::printf(
+      "%-22s N=%-8zu contacts/disc=%.3f  particle-steps/s=%.4g  ns/contact=%.2f  bytes/disc=%.0f  threads=%d"
+      "  KE=%.4g J  hash=%016llx\n",
+      label, n, m.contacts_per_disc, ps, ns_contact,
+      static_cast<double>(m.peak_bytes) / static_cast<double>(n), threads, m.kinetic_j,
+      static_cast<unsigned long long>(m.checksum));
+  std::fflush(stdout);
+}
+
+void run_arkode(const Bed& bed, long steps, double cd_seconds_per_step, int threads) {
+  dem2d::StepperChoice choice;
+  choice.integrator = "arkode";
+  choice.table = "classic-rk4";
+  choice.adaptive = false;
+  choice.dt_s = deck_dt(bed.scene);
+  std::unique_ptr<dem2d::Stepper> stepper;
+  try {
+    stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+  } catch (const std::exception& e) {
+    std::printf("arkode: not available (%s)\n", e.what());
+    return;
+  }
+  const long s = std::max(2L, steps / 4);
+  try {
+    stepper->advance_to(1);
+    const auto start = std::chrono::steady_clock::now();
+    stepper->advance_to(static_cast<std::uint64_t>(1 + s));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double per_rhs = seconds / (4.0 * static_cast<double>(s));
+    std::printf(
+        "arkode classic-rk4    N=%-8zu ns/RHS=%.4g  RHS / central-difference step = %.3f  threads=%d  (%s)\n",
+        bed.state.body_count, 1e9 * per_rhs, per_rhs / cd_seconds_per_step, threads,
+        stepper->statistics().c_str());
+  } catch (const std::exception& e) {
+    std::printf("arkode: failed (%s)\n", e.what());
+  }
+  std::fflush(stdout);
+}
+
+// ---- LAMMPS ---------------------------------------------------------------------------------------
+
+struct LammpsResult {
+  bool ok = false;
+  double loop_seconds = 0.0;
+  double contacts_per_disc = 0.0;
+  double kinetic_j = 0.0;
+  double mass_ratio = 0.0;
+};
+
+std::string shell_output(const std::string& command) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return out;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, p)) out += buffer;
+  pclose(p);
+  return out;
+}
+
+bool have_command(const char* name) {
+  return std::system((std::string("command -v ") + name + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+// Writes data + input deck; returns the deck path.
+std::string write_lammps_deck(const Bed& bed, const std::string& dir, long warmup, long steps) {
+  std::filesystem::create_directories(dir);
+  const std::size_t n = bed.state.body_count;
+  const dem2d::Domain& d = bed.scene.domain;
+  {
+    std::ofstream f(dir + "/data.lmp");
+    f.precision(17);
+    f << "dem2d-bench packing\n\n" << n << " atoms\n1 atom types\n\n";
+    f << d.xmin_m << " " << d.xmax_m << " xlo xhi\n" << d.ymin_m << " " << d.ymax_m << " ylo yhi\n";
+    f << "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
+    const dem2d::StateView v = bed.state.view();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = bed.scene.bodies[i].shapes[0].radius_m;
+      // LAMMPS gives a sphere the mass density * 4/3 pi r^3; the disc has m = rho pi r^2 (1 m thick).
+      const double density = bed.scene.bodies[i].mass_kg / (4.0 / 3.0 * M_PI * r * r * r);
+      f << i + 1 << " 1 " << 2.0 * r << " " << density << " " << v.x(i).x << " " << v.x(i).y << " 0\n";
+    }
+    f << "\nVelocities\n\n";
+    for (std::size_t i = 0; i < n; ++i)
+      f << i + 1 << " " << v.v(i).x << " " << v.v(i).y << " 0 0 0 " << v.omega(i) << "\n";
+  }
+  const dem2d::Material& m = bed.scene.material;
+  // Mean effective mass of a disc pair (radius 0.75): gamman = c / m* at it.
+  const double m_mean = m.density_kg_m3 * M_PI * 0.75 * 0.75;
+  const double gamman = 2.0 * kZeta * std::sqrt(m.normal_stiffness_n_m / (0.5 * m_mean));
+  const double dt = deck_dt(bed.scene);
+  const double skin = dem2d::default_skin(bed.scene);
+  std::ofstream f(dir + "/in.bench");
+  f.precision(17);
+  f << "# dem2d-bench deck (generated)\n"
+    << "units si\ndimension 2\natom_style sphere\nboundary f f p\nnewton off\ncomm_modify vel yes\n"
+    << "read_data data.lmp\n"
+    << "pair_style gran/hooke/history " << m.normal_stiffness_n_m << " " << m.shear_stiffness_n_m << " "
+    << gamman << " 0.0 " << std::tan(m.friction_angle_deg * M_PI / 180.0) << " 1\n"
+    << "pair_coeff * *\n"
+    << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes\n"
+    << "timestep " << dt << "\n"
+    << "fix integrate all nve/sphere disc\nfix plane all enforce2d\n"
+    << "fix gravity all gravity 9.81 vector 0 -1 0\n"
+    << "fix wallx all wall/gran hooke/history " << m.normal_stiffness_n_m << " 0 0 0 0 0 xplane " << d.xmin_m
+    << " " << d.xmax_m << "\n"
+    << "fix wally all wall/gran hooke/history " << m.normal_stiffness_n_m << " 0 0 0 0 0 yplane " << d.ymin_m
+    << " " << d.ymax_m << "\n"
+    << "compute contacts all contact/atom\ncompute contact_sum all reduce sum c_contacts\n"
+    << "compute kinetic all ke\nvariable mass_total equal mass(all)\n"
+    << "thermo_style custom step c_kinetic c_contact_sum v_mass_total\nthermo_modify norm no\n"
+    << "thermo " << steps << "\n"
+    << "run " << warmup << "\n"
+    << "run " << steps << "\n";
+  return dir + "/in.bench";
+}
+
+LammpsResult run_lammps(const Bed& bed, const std::string& dir, long warmup, long steps, int ranks) {
+  LammpsResult r;
+  const std::string deck = write_lammps_deck(bed, dir, warmup, steps);
+  std::string command = "cd " + dir + " && ";
+  if (ranks > 1) command += "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " ";
+  command += "lmp -in in.bench -log none -nocite 2>&1";
+  const std::string out = shell_output(command);
+  // The second "Loop time" is the timed run; the last thermo line before it holds the final state.
+  std::size_t pos = out.rfind("Loop time of ");
+  if (pos == std::string::npos) {
+    std::fprintf(stderr, "lammps output:\n%s\n", out.c_str());
+    return r;
+  }
+  r.loop_seconds = std::stod(out.substr(pos + 13));
+  const std::size_t thermo_end = out.rfind('\n', out.rfind('\n', pos) - 1);
+  const std::size_t line_start = out.rfind('\n', thermo_end - 1) + 1;
+  std::istringstream line(out.substr(line_start, thermo_end - line_start));
+  double step = 0.0, ke = 0.0, contact_sum = 0.0, mass = 0.0;
+  line >> step >> ke >> contact_sum >> mass;
+  double mass_dem = 0.0;
+  for (const auto& b : bed.scene.bodies) mass_dem += b.mass_kg;
+  r.kinetic_j = ke;
+  r.contacts_per_disc = contact_sum / static_cast<double>(bed.state.body_count);
+  r.mass_ratio = mass / mass_dem;
+  r.ok = true;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options o = parse(argc, argv);
+    const bool lammps = o.vs_lammps && have_command("lmp");
+    if (o.vs_lammps && !lammps) std::printf("lammps: lmp is not installed; running dem2d alone\n");
+    const bool mpi = lammps && have_command("mpirun");
+    for (std::size_t n_requested : o.n) {
+      const long rss0 = reset_peak_and_rss_kib();
+      Bed bed = make_bed(n_requested, o);
+      const std::size_t n = bed.state.body_count;
+      const long steps =
+          o.steps > 0 ? o.steps : std::clamp(static_cast<long>(2e7 / static_cast<double>(n)), 20L, 1000L);
+      const long warmup = o.warmup >= 0 ? o.warmup : std::max(5L, steps / 10);
+      std::printf("# N=%zu (requested %zu), dt=%.4g s, warm-up %ld, timed steps %ld\n", n, n_requested,
+                  deck_dt(bed.scene), warmup, steps);
+      double cd_per_step = 0.0;
+      Measure last;
+      for (int t : o.threads) {
+        omp_set_num_threads(t);
+        if (o.compare) {
+          dem2d::ForcePassOptions before;
+          before.circle_fast_path = false;
+          before.threaded = false;
+          dem2d::set_force_pass_options(before);
+          print_line("before (generic)", n, run_central_difference(bed, warmup, steps, rss0), t);
+          dem2d::ForcePassOptions fast = before;
+          fast.circle_fast_path = true;
+          dem2d::set_force_pass_options(fast);
+          print_line("+ circle fast path", n, run_central_difference(bed, warmup, steps, rss0), t);
+        }
+        dem2d::ForcePassOptions all;
+        all.threaded = true;  // the threaded pass (off by default in the library)
+        dem2d::set_force_pass_options(all);
+        last = run_central_difference(bed, warmup, steps, rss0);
+        print_line("central-difference", n, last, t);
+        cd_per_step = last.seconds / static_cast<double>(last.steps);
+        if (o.arkode && n <= o.arkode_max_n) run_arkode(bed, steps, cd_per_step, t);
+      }
+      if (lammps && n <= o.lammps_max_n) {
+        const std::string dir = o.cache_dir + "/lammps_" + std::to_string(n);
+        const double dem_ps = static_cast<double>(n) * static_cast<double>(last.steps) / last.seconds;
+        std::vector<int> ranks{1};
+        if (mpi) ranks.push_back(2);
+        for (int p : ranks) {
+          const LammpsResult lr = run_lammps(bed, dir, warmup, steps, p);
+          if (!lr.ok) {
+            std::printf("lammps: run failed (see stderr)\n");
+            continue;
+          }
+          const double ps = static_cast<double>(n) * static_cast<double>(steps) / lr.loop_seconds;
+          std::printf(
+              "lammps %d rank(s)        N=%-8zu contacts/disc=%.3f  particle-steps/s=%.4g  KE=%.4g J  "
+              "mass ratio=%.6f  | dem2d (%d threads) / lammps = %.2f; contacts/disc %.3f vs %.3f, KE %.4g vs "
+              "%.4g J\n",
+              p, n, lr.contacts_per_disc, ps, lr.kinetic_j, lr.mass_ratio, o.threads.back(), dem_ps / ps,
+              last.contacts_per_disc, lr.contacts_per_disc, last.kinetic_j, lr.kinetic_j);
+          std::fflush(stdout);
+        }
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dem2d-bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
