@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "atomic_file.hpp"
+#include "assembly_frequency.hpp"
 #include "bodies_csv.hpp"
 #include "checkpoint.hpp"
 #include "contact_list.hpp"
@@ -206,8 +207,20 @@ StepperChoice stepper_choice(const RunConfig& config, double dt_s) {
 }
 
 void choose_time_step(const RunConfig& config, PreparedRun& run, std::uint64_t default_steps) {
-  run.critical = critical_time_step(
-      run.scene, config.dashpot == "lagged" ? DashpotVelocity::lagged : DashpotVelocity::extrapolated);
+  const DashpotVelocity dashpot = config.dashpot == "lagged" ? DashpotVelocity::lagged : DashpotVelocity::extrapolated;
+  run.critical = critical_time_step(run.scene, dashpot);
+  if (config.critical_dt == "assembly") {
+    // The assembly's highest frequency from its contact stiffness and mass matrices (Lanczos), with the
+    // damping ratio of the single-contact estimate's limiting mode.
+    const AssemblyFrequency af = assembly_frequency(run.scene, run.initial.view());
+    if (af.omega_max_rad_s > 0.0) {
+      run.critical.omega_rad_s = af.omega_max_rad_s;
+      run.critical.dt_s = central_difference_stability_limit(run.critical.zeta, dashpot) / af.omega_max_rad_s;
+      run.critical.mode = "assembly (" + std::to_string(af.contacts) + " contacts)";
+    } else {
+      run.critical.mode += " (run.critical_dt = assembly: no contacts yet, single-contact estimate used)";
+    }
+  }
   const double dt_c = run.critical.dt_s;
   if (config.dt_s > 0.0) {
     run.dt_s = config.dt_s;
