@@ -1,6 +1,9 @@
 #include "force_evaluation.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 
@@ -24,23 +27,31 @@ ContactCoefficients slot_coefficients(const Material& m, const ContactSlot& slot
 
 namespace {
 
-void place_all(const Scene& scene, const StateView& state, ForceWorkspace& ws) {
-  ws.placed.resize(scene.primitives.size());
-  ws.world_vertices.resize(scene.total_polygon_vertices);
-  for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+ForcePassOptions g_options;
+
+// Places every primitive in the world frame. A circle centred on its body's origin (every plain
+// disc) needs no rotation: x + rotate(0) is x, so the trigonometry is skipped.
+void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws, std::size_t begin,
+                 std::size_t end) {
+  for (std::size_t p = begin; p < end; ++p) {
     const PrimitiveRef& ref = scene.primitives[p];
     const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
     const Vec2 x = state.x(ref.body);
-    const double th = state.theta(ref.body);
-    const double c = std::cos(th);
-    const double sn = std::sin(th);
     PlacedShape& out = ws.placed[p];
     out.kind = s.kind;
     out.radius_m = s.radius_m;
-    out.p0 = x + rotate(s.p0, c, sn);
-    out.p1 = x + rotate(s.p1, c, sn);
     out.vertices = nullptr;
     out.vertex_count = 0;
+    if (s.kind == ShapeKind::circle && s.p0.x == 0.0 && s.p0.y == 0.0) {
+      out.p0 = x;
+      out.p1 = x;  // unused for circles
+      continue;
+    }
+    const double th = state.theta(ref.body);
+    const double c = std::cos(th);
+    const double sn = std::sin(th);
+    out.p0 = x + rotate(s.p0, c, sn);
+    out.p1 = x + rotate(s.p1, c, sn);
     if (s.kind == ShapeKind::polygon) {
       Vec2* v = ws.world_vertices.data() + scene.shape_vertex_offset[p];
       for (std::size_t k = 0; k < s.vertices.size(); ++k) v[k] = x + rotate(s.vertices[k], c, sn);
@@ -50,56 +61,108 @@ void place_all(const Scene& scene, const StateView& state, ForceWorkspace& ws) {
   }
 }
 
-}  // namespace
+// Circle A vs circle B: the arithmetic of capsule_capsule() for two point cores (narrow_phase.cpp),
+// so the result is bit-identical to collide().
+inline ContactPoint circle_circle(const PlacedShape& a, const PlacedShape& b) {
+  const Vec2 gap = b.p0 - a.p0;
+  const double distance = norm(gap);
+  ContactPoint out;
+  out.normal = distance > 1e-150 ? gap * (1.0 / distance) : Vec2{1.0, 0.0};
+  out.overlap_m = a.radius_m + b.radius_m - distance;
+  out.point = a.p0 + out.normal * (a.radius_m - 0.5 * out.overlap_m);
+  return out;
+}
 
-void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,
-                     const ForceRequest& request, ForceWorkspace& ws, ForceResult& r) {
-  const std::size_t n = state.body_count;
-  const std::size_t n_slots = list.slots.size();
-  r.generalized_force.assign(3 * n, 0.0);
-  r.normal_force_n.assign(n_slots, 0.0);
-  if (request.form == ShearForm::increment) r.new_history.assign(n_slots, ContactHistory{});
-  if (request.form == ShearForm::rate) r.shear_rate_m_s.assign(n_slots, 0.0);
-  r.contacts.clear();
-  r.spring_energy_j = r.damping_increment_j = r.slip_increment_j = 0.0;
-  r.damping_power_w = r.slip_power_w = r.external_power_w = 0.0;
-  r.active_contacts = 0;
-  r.max_overlap_ratio = 0.0;
-  r.max_overlap_body = 0;
+// What one range of slots adds up; summed over ranges in range order.
+struct Accumulator {
+  double spring_energy_j = 0.0;
+  double damping_increment_j = 0.0;
+  double slip_increment_j = 0.0;
+  double damping_power_w = 0.0;
+  double slip_power_w = 0.0;
+  double external_power_w = 0.0;
+  std::size_t active_contacts = 0;
+  double max_overlap_ratio = 0.0;
+  std::uint32_t max_overlap_body = 0;
+};
 
-  place_all(scene, state, ws);
-  const auto walls = scene.domain.walls();
-  const Material& mat = scene.material;
+struct PassContext {
+  const Scene* scene;
+  const StateView* state;
+  const ContactList* list;
+  const ForceRequest* request;
+  ForceResult* result;
+  const PlacedShape* placed;
+  std::array<Wall, 4> walls;
+  ContactCoefficients pair_coefficients;  // damping filled per slot
+  ContactCoefficients wall_coefficients;
+  bool fast_path;
+  double* scatter_force;  // serial: add straight into the generalized force
+  SlotForce* slot_force;  // threaded: store per slot, gathered later
+  std::uint8_t* slot_active;
+};
+
+// Evaluates slots [begin, end) (whole groups).
+void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
+                    std::vector<ContactPoint>& scratch, Accumulator& acc) {
+  const Scene& scene = *ctx.scene;
+  const StateView& state = *ctx.state;
+  const ForceRequest& request = *ctx.request;
+  ForceResult& r = *ctx.result;
+  const std::vector<ContactSlot>& slots = ctx.list->slots;
   const double dt = request.dt_s;
-  double* f = r.generalized_force.data();
+  double* f = ctx.scatter_force;
+  const bool increment = request.form == ShearForm::increment;
 
-  std::size_t k = 0;
-  while (k < n_slots) {
-    const ContactSlot& head = list.slots[k];
+  std::size_t k = begin;
+  while (k < end) {
+    const ContactSlot& head = slots[k];
     const std::size_t count = head.slot_count;
     assert(head.key.slot == 0);
-    ws.scratch.resize(count);
-    const PlacedShape& pa = ws.placed[head.primitive_a];
-    if (head.key.is_wall())
-      collide_wall(pa, walls[head.primitive_b], ws.scratch.data());
-    else
-      collide(pa, ws.placed[head.primitive_b], ws.scratch.data());
+    const PlacedShape& pa = ctx.placed[head.primitive_a];
+    const bool wall = head.key.is_wall();
+    const ContactPoint* contact_points;
+    ContactPoint single;
+    if (ctx.fast_path && count == 1 && pa.kind == ShapeKind::circle &&
+        (wall || ctx.placed[head.primitive_b].kind == ShapeKind::circle)) {
+      if (wall)
+        collide_wall(pa, ctx.walls[head.primitive_b], &single);
+      else
+        single = circle_circle(pa, ctx.placed[head.primitive_b]);
+      contact_points = &single;
+    } else {
+      scratch.resize(count);
+      if (wall)
+        collide_wall(pa, ctx.walls[head.primitive_b], scratch.data());
+      else
+        collide(pa, ctx.placed[head.primitive_b], scratch.data());
+      contact_points = scratch.data();
+    }
 
-    const ContactCoefficients coeff = slot_coefficients(mat, head);
+    ContactCoefficients coeff = ctx.wall_coefficients;
+    if (!wall) {
+      coeff = ctx.pair_coefficients;
+      coeff.normal_damping_n_s_m = head.normal_damping_n_s_m;
+      coeff.shear_damping_n_s_m = head.shear_damping_n_s_m;
+    }
     const std::uint32_t a = head.key.body_a;
     const std::uint32_t b = head.key.body_b;
-    const bool wall = head.key.is_wall();
     const double r_char_a = scene.primitives[head.primitive_a].characteristic_radius_m;
-    const double r_char = wall ? r_char_a : std::min(r_char_a, scene.primitives[head.primitive_b].characteristic_radius_m);
+    const double r_char =
+        wall ? r_char_a : std::min(r_char_a, scene.primitives[head.primitive_b].characteristic_radius_m);
 
     for (std::size_t s = 0; s < count; ++s) {
       const std::size_t slot = k + s;
-      const ContactPoint& cp = ws.scratch[s];
+      const ContactPoint& cp = contact_points[s];
       const ContactHistory prev = request.history ? request.history[slot] : ContactHistory{};
-      const bool had_force =
-          prev.normal_damping_force_n != 0.0 || prev.shear_damping_force_n != 0.0 || prev.shear_spring_force_n != 0.0;
-      if (!(cp.overlap_m > 0.0) && !(request.form == ShearForm::increment && had_force && cp.overlap_m != kNoContact))
-        continue;
+      // Every per-slot output is written here (no zero fill of whole arrays beforehand).
+      r.normal_force_n[slot] = 0.0;
+      if (increment) r.new_history[slot] = ContactHistory{};
+      if (!increment) r.shear_rate_m_s[slot] = 0.0;
+      if (ctx.slot_active) ctx.slot_active[slot] = 0;
+      const bool had_force = prev.normal_damping_force_n != 0.0 || prev.shear_damping_force_n != 0.0 ||
+                             prev.shear_spring_force_n != 0.0;
+      if (!(cp.overlap_m > 0.0) && !(increment && had_force && cp.overlap_m != kNoContact)) continue;
 
       // Kinematics at the contact point.
       const Vec2 n_ab = cp.normal;
@@ -127,50 +190,63 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       if (!(cp.overlap_m > 0.0)) {
         // Increment form, contact just ended: the force of the last committed step still does work
         // over this step (the trapezoid's first half; energy_ledger.hpp). The spring lets go.
-        r.damping_increment_j -= 0.5 * prev.normal_damping_force_n * v_n * dt + 0.5 * prev.shear_damping_force_n * v_t * dt;
-        r.slip_increment_j -= 0.5 * prev.shear_spring_force_n * (v_t * dt + prev.shear_displacement_m);
+        acc.damping_increment_j -=
+            0.5 * prev.normal_damping_force_n * v_n * dt + 0.5 * prev.shear_damping_force_n * v_t * dt;
+        acc.slip_increment_j -= 0.5 * prev.shear_spring_force_n * (v_t * dt + prev.shear_displacement_m);
         continue;
       }
 
       const NormalForce fn = normal_force(coeff, cp.overlap_m, -v_n_dashpot);
       TangentialForce ft;
       if (coeff.friction_coefficient > 0.0 || coeff.shear_stiffness_n_m > 0.0) {
-        if (request.form == ShearForm::increment) {
-          ft = tangential_force_increment(coeff, prev.shear_displacement_m, v_t * dt, v_t_dashpot, fn.total_n);
+        if (increment) {
+          ft =
+              tangential_force_increment(coeff, prev.shear_displacement_m, v_t * dt, v_t_dashpot, fn.total_n);
         } else {
-          const double u = request.shear_displacement_m ? request.shear_displacement_m[slot] : prev.shear_displacement_m;
+          const double u =
+              request.shear_displacement_m ? request.shear_displacement_m[slot] : prev.shear_displacement_m;
           ft = tangential_force_rate(coeff, u, v_t, fn.total_n);
         }
       }
       if (wall) ft = TangentialForce{};
 
       const Vec2 force_on_b = fn.total_n * n_ab + ft.total_n * t_ab;
-      f[3 * a] -= force_on_b.x;
-      f[3 * a + 1] -= force_on_b.y;
-      f[3 * a + 2] -= cross(ra, force_on_b);
-      if (!wall) {
-        f[3 * b] += force_on_b.x;
-        f[3 * b + 1] += force_on_b.y;
-        f[3 * b + 2] += cross(rb, force_on_b);
+      if (f) {
+        f[3 * a] -= force_on_b.x;
+        f[3 * a + 1] -= force_on_b.y;
+        f[3 * a + 2] -= cross(ra, force_on_b);
+        if (!wall) {
+          f[3 * b] += force_on_b.x;
+          f[3 * b + 1] += force_on_b.y;
+          f[3 * b + 2] += cross(rb, force_on_b);
+        }
+      } else {
+        SlotForce& out = ctx.slot_force[slot];
+        out.force_on_b = force_on_b;
+        out.torque_a = cross(ra, force_on_b);
+        out.torque_b = wall ? 0.0 : cross(rb, force_on_b);
+        ctx.slot_active[slot] = 1;
       }
 
       r.normal_force_n[slot] = fn.total_n;
-      ++r.active_contacts;
+      ++acc.active_contacts;
       const double ratio = cp.overlap_m / r_char;
-      if (ratio > r.max_overlap_ratio) {
-        r.max_overlap_ratio = ratio;
-        r.max_overlap_body = a;
+      if (ratio > acc.max_overlap_ratio) {
+        acc.max_overlap_ratio = ratio;
+        acc.max_overlap_body = a;
       }
-      r.spring_energy_j += 0.5 * coeff.normal_stiffness_n_m * cp.overlap_m * cp.overlap_m;
+      acc.spring_energy_j += 0.5 * coeff.normal_stiffness_n_m * cp.overlap_m * cp.overlap_m;
       if (coeff.shear_stiffness_n_m > 0.0)
-        r.spring_energy_j += 0.5 * coeff.shear_stiffness_n_m * ft.shear_displacement_m * ft.shear_displacement_m;
+        acc.spring_energy_j +=
+            0.5 * coeff.shear_stiffness_n_m * ft.shear_displacement_m * ft.shear_displacement_m;
 
-      if (request.form == ShearForm::increment) {
+      if (increment) {
         // Trapezoidal work of the dashpots and of slip over the step ending here (energy_ledger.hpp).
-        r.damping_increment_j -= 0.5 * (prev.normal_damping_force_n + fn.damping_n) * v_n * dt +
-                                 0.5 * (prev.shear_damping_force_n + ft.damping_n) * v_t * dt;
+        acc.damping_increment_j -= 0.5 * (prev.normal_damping_force_n + fn.damping_n) * v_n * dt +
+                                   0.5 * (prev.shear_damping_force_n + ft.damping_n) * v_t * dt;
         const double elastic_increment = ft.shear_displacement_m - prev.shear_displacement_m;
-        r.slip_increment_j -= 0.5 * (prev.shear_spring_force_n + ft.spring_n) * (v_t * dt - elastic_increment);
+        acc.slip_increment_j -=
+            0.5 * (prev.shear_spring_force_n + ft.spring_n) * (v_t * dt - elastic_increment);
         ContactHistory& h = r.new_history[slot];
         h.shear_displacement_m = ft.shear_displacement_m;
         h.normal_damping_force_n = fn.damping_n;
@@ -178,8 +254,8 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
         h.shear_spring_force_n = ft.spring_n;
       } else {
         r.shear_rate_m_s[slot] = ft.shear_rate_m_s;
-        r.damping_power_w -= fn.damping_n * v_n + ft.damping_n * v_t;
-        if (ft.sliding) r.slip_power_w -= ft.total_n * v_t;
+        acc.damping_power_w -= fn.damping_n * v_n + ft.damping_n * v_t;
+        if (ft.sliding) acc.slip_power_w -= ft.total_n * v_t;
       }
       if (request.record_contacts) {
         ContactRecord rec;
@@ -195,23 +271,182 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     }
     k += count;
   }
+}
 
-  // Gravity and external loads on free bodies; external power of loads and of moving fixed bodies.
-  for (std::size_t i = 0; i < n; ++i) {
-    const Body& body = scene.bodies[i];
-    if (body.fixed) {
-      // The driver of a prescribed motion supplies minus the contact force on it.
-      r.external_power_w -= f[3 * i] * body.prescribed_velocity_m_s.x + f[3 * i + 1] * body.prescribed_velocity_m_s.y +
+// Gravity and external loads on body i (after its contact forces); external power of loads and of
+// moving fixed bodies.
+inline void add_body_loads(const Scene& scene, const StateView& state, const ForceRequest& request, double* f,
+                           std::size_t i, Accumulator& acc) {
+  const Body& body = scene.bodies[i];
+  if (body.fixed) {
+    // The driver of a prescribed motion supplies minus the contact force on it.
+    acc.external_power_w -= f[3 * i] * body.prescribed_velocity_m_s.x +
+                            f[3 * i + 1] * body.prescribed_velocity_m_s.y +
                             f[3 * i + 2] * body.prescribed_omega_rad_s;
-      continue;
-    }
-    const Vec2 load = request.load_scale * body.external_force_n;
-    const double torque = request.load_scale * body.external_torque_n_m;
-    f[3 * i] += body.mass_kg * scene.gravity_m_s2.x + load.x;
-    f[3 * i + 1] += body.mass_kg * scene.gravity_m_s2.y + load.y;
-    f[3 * i + 2] += torque;
-    r.external_power_w += load.x * state.velocity[3 * i] + load.y * state.velocity[3 * i + 1] + torque * state.velocity[3 * i + 2];
+    return;
   }
+  const Vec2 load = request.load_scale * body.external_force_n;
+  const double torque = request.load_scale * body.external_torque_n_m;
+  f[3 * i] += body.mass_kg * scene.gravity_m_s2.x + load.x;
+  f[3 * i + 1] += body.mass_kg * scene.gravity_m_s2.y + load.y;
+  f[3 * i + 2] += torque;
+  acc.external_power_w += load.x * state.velocity[3 * i] + load.y * state.velocity[3 * i + 1] +
+                          torque * state.velocity[3 * i + 2];
+}
+
+// Body -> slot table of a list build: each body's slots in ascending order, entry 2 slot + role.
+void build_gather_table(const ContactList& list, std::size_t n, ForceWorkspace& ws) {
+  const std::size_t n_slots = list.slots.size();
+  ws.gather_start.assign(n + 1, 0);
+  for (const ContactSlot& s : list.slots) {
+    ++ws.gather_start[s.key.body_a + 1];
+    if (!s.key.is_wall()) ++ws.gather_start[s.key.body_b + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) ws.gather_start[i + 1] += ws.gather_start[i];
+  ws.gather_entry.resize(ws.gather_start[n]);
+  std::vector<std::uint32_t> fill(ws.gather_start.begin(), ws.gather_start.end() - 1);
+  for (std::size_t k = 0; k < n_slots; ++k) {  // ascending k: each body's entries come out sorted
+    const ContactKey& key = list.slots[k].key;
+    ws.gather_entry[fill[key.body_a]++] = static_cast<std::uint32_t>(2 * k);
+    if (!key.is_wall()) ws.gather_entry[fill[key.body_b]++] = static_cast<std::uint32_t>(2 * k + 1);
+  }
+  ws.gather_list = &list;
+  ws.gather_build = list.build_count;
+  ws.gather_slots = n_slots;
+}
+
+void merge(Accumulator& into, const Accumulator& part) {
+  into.spring_energy_j += part.spring_energy_j;
+  into.damping_increment_j += part.damping_increment_j;
+  into.slip_increment_j += part.slip_increment_j;
+  into.damping_power_w += part.damping_power_w;
+  into.slip_power_w += part.slip_power_w;
+  into.external_power_w += part.external_power_w;
+  into.active_contacts += part.active_contacts;
+  if (part.max_overlap_ratio > into.max_overlap_ratio) {  // first maximum in slot order, as serially
+    into.max_overlap_ratio = part.max_overlap_ratio;
+    into.max_overlap_body = part.max_overlap_body;
+  }
+}
+
+}  // namespace
+
+void set_force_pass_options(const ForcePassOptions& options) { g_options = options; }
+ForcePassOptions force_pass_options() { return g_options; }
+
+void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,
+                     const ForceRequest& request, ForceWorkspace& ws, ForceResult& r) {
+  const std::size_t n = state.body_count;
+  const std::size_t n_slots = list.slots.size();
+  const ForcePassOptions options = g_options;
+  // Per-slot arrays are resized only; evaluate_slots writes every slot.
+  r.normal_force_n.resize(n_slots);
+  if (request.form == ShearForm::increment) r.new_history.resize(n_slots);
+  if (request.form == ShearForm::rate) r.shear_rate_m_s.resize(n_slots);
+  r.contacts.clear();
+
+  const int max_threads = omp_get_max_threads();
+  const bool threaded = options.threaded && max_threads > 1 && !request.record_contacts &&
+                        n_slots >= options.min_parallel_slots && n_slots > 0;
+  const int threads = threaded ? max_threads : 1;
+
+  ws.placed.resize(scene.primitives.size());
+  ws.world_vertices.resize(scene.total_polygon_vertices);
+  PassContext ctx;
+  ctx.scene = &scene;
+  ctx.state = &state;
+  ctx.list = &list;
+  ctx.request = &request;
+  ctx.result = &r;
+  ctx.placed = ws.placed.data();
+  ctx.walls = scene.domain.walls();
+  ContactSlot pair_probe;
+  pair_probe.key.body_b = 0;
+  ctx.pair_coefficients = slot_coefficients(scene.material, pair_probe);  // tan() once per pass
+  ContactSlot wall_probe;
+  wall_probe.key.body_b = kWallBody;
+  ctx.wall_coefficients = slot_coefficients(scene.material, wall_probe);
+  ctx.fast_path = options.circle_fast_path;
+  ctx.scatter_force = nullptr;
+  ctx.slot_force = nullptr;
+  ctx.slot_active = nullptr;
+
+  Accumulator total;
+  if (!threaded) {
+    place_range(scene, state, ws, 0, scene.primitives.size());
+    r.generalized_force.assign(3 * n, 0.0);
+    ctx.scatter_force = r.generalized_force.data();
+    evaluate_slots(ctx, 0, n_slots, ws.scratch, total);
+    double* f = r.generalized_force.data();
+    for (std::size_t i = 0; i < n; ++i) add_body_loads(scene, state, request, f, i, total);
+  } else {
+    if (ws.gather_list != &list || ws.gather_build != list.build_count || ws.gather_slots != n_slots ||
+        ws.gather_start.size() != n + 1)
+      build_gather_table(list, n, ws);
+    ws.slot_force.resize(n_slots);
+    ws.slot_active.resize(n_slots);
+    ws.thread_scratch.resize(static_cast<std::size_t>(threads));
+    r.generalized_force.resize(3 * n);
+    ctx.slot_force = ws.slot_force.data();
+    ctx.slot_active = ws.slot_active.data();
+    // Fixed ranges per thread, moved forward to group heads.
+    std::vector<std::size_t> bound(static_cast<std::size_t>(threads) + 1);
+    for (int t = 0; t <= threads; ++t) {
+      std::size_t k = n_slots * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+      while (k < n_slots && list.slots[k].key.slot != 0) ++k;
+      bound[static_cast<std::size_t>(t)] = k;
+    }
+    std::vector<Accumulator> slot_parts(static_cast<std::size_t>(threads));
+    std::vector<Accumulator> body_parts(static_cast<std::size_t>(threads));
+    const std::size_t n_prim = scene.primitives.size();
+    double* f = r.generalized_force.data();
+    const SlotForce* sf = ws.slot_force.data();
+    const std::uint8_t* active = ws.slot_active.data();
+#pragma omp parallel num_threads(threads)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const auto tn = static_cast<std::size_t>(threads);
+      place_range(scene, state, ws, n_prim * t / tn, n_prim * (t + 1) / tn);
+#pragma omp barrier
+      evaluate_slots(ctx, bound[t], bound[t + 1], ws.thread_scratch[t], slot_parts[t]);
+#pragma omp barrier
+      // Gather: body i sums its slots in ascending slot order, as the serial pass does.
+      for (std::size_t i = n * t / tn; i < n * (t + 1) / tn; ++i) {
+        double fx = 0.0, fy = 0.0, tz = 0.0;
+        for (std::uint32_t e = ws.gather_start[i]; e < ws.gather_start[i + 1]; ++e) {
+          const std::uint32_t entry = ws.gather_entry[e];
+          const std::uint32_t slot = entry >> 1;
+          if (!active[slot]) continue;
+          const SlotForce& s = sf[slot];
+          if (entry & 1U) {
+            fx += s.force_on_b.x;
+            fy += s.force_on_b.y;
+            tz += s.torque_b;
+          } else {
+            fx -= s.force_on_b.x;
+            fy -= s.force_on_b.y;
+            tz -= s.torque_a;
+          }
+        }
+        f[3 * i] = fx;
+        f[3 * i + 1] = fy;
+        f[3 * i + 2] = tz;
+        add_body_loads(scene, state, request, f, i, body_parts[t]);
+      }
+    }
+    for (const Accumulator& part : slot_parts) merge(total, part);
+    for (const Accumulator& part : body_parts) total.external_power_w += part.external_power_w;
+  }
+
+  r.spring_energy_j = total.spring_energy_j;
+  r.damping_increment_j = total.damping_increment_j;
+  r.slip_increment_j = total.slip_increment_j;
+  r.damping_power_w = total.damping_power_w;
+  r.slip_power_w = total.slip_power_w;
+  r.external_power_w = total.external_power_w;
+  r.active_contacts = total.active_contacts;
+  r.max_overlap_ratio = total.max_overlap_ratio;
+  r.max_overlap_body = total.max_overlap_body;
 }
 
 }  // namespace dem2d

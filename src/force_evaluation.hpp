@@ -24,14 +24,14 @@ enum class ShearForm { increment, rate };
 
 struct ForceRequest {
   ShearForm form = ShearForm::increment;
-  double dt_s = 0.0;                                 // increment form: the step
-  const ContactHistory* history = nullptr;          // committed history, one per slot
-  const double* shear_displacement_m = nullptr;     // rate form: u_s per slot (overrides history)
+  double dt_s = 0.0;                             // increment form: the step
+  const ContactHistory* history = nullptr;       // committed history, one per slot
+  const double* shear_displacement_m = nullptr;  // rate form: u_s per slot (overrides history)
   // Velocities the dashpots see (3N); null: the state's. Central difference passes its
   // extrapolated v_n here while displacement increments use the state's v_{n-1/2}.
   const double* dashpot_velocity = nullptr;
-  double load_scale = 1.0;                          // multiplies every body's external load
-  bool record_contacts = false;                     // fill ForceResult::contacts
+  double load_scale = 1.0;       // multiplies every body's external load
+  bool record_contacts = false;  // fill ForceResult::contacts
 };
 
 // One active contact, for force-chain pictures, VTK output and fabric.
@@ -46,24 +46,32 @@ struct ContactRecord {
 };
 
 struct ForceResult {
-  std::vector<double> generalized_force;    // 3N: fx, fy (N/m), torque (N m/m); gravity and loads on free bodies
+  std::vector<double>
+      generalized_force;  // 3N: fx, fy (N/m), torque (N m/m); gravity and loads on free bodies
   std::vector<ContactHistory> new_history;  // per slot (increment form: what to commit)
   std::vector<double> shear_rate_m_s;       // per slot (rate form)
   std::vector<double> normal_force_n;       // per slot, applied total (0 when apart)
   std::vector<ContactRecord> contacts;      // when requested
 
-  double spring_energy_j = 0.0;      // sum of kn delta^2/2 + ks u_s^2/2, walls included
+  double spring_energy_j = 0.0;  // sum of kn delta^2/2 + ks u_s^2/2, walls included
   // Increment form: trapezoidal dissipation over the step ending here.
   double damping_increment_j = 0.0;
   double slip_increment_j = 0.0;
   // Rate form: instantaneous powers.
   double damping_power_w = 0.0;
   double slip_power_w = 0.0;
-  double external_power_w = 0.0;     // loads on free bodies, and contact work of moving fixed bodies
+  double external_power_w = 0.0;  // loads on free bodies, and contact work of moving fixed bodies
 
   std::size_t active_contacts = 0;
-  double max_overlap_ratio = 0.0;    // overlap / smaller characteristic radius
+  double max_overlap_ratio = 0.0;  // overlap / smaller characteristic radius
   std::uint32_t max_overlap_body = 0;
+};
+
+// Per-slot contact force of the threaded pass, gathered per body afterwards (force_evaluation.cpp).
+struct SlotForce {
+  Vec2 force_on_b;        // N per m
+  double torque_a = 0.0;  // cross(ra, force_on_b), subtracted from A
+  double torque_b = 0.0;  // cross(rb, force_on_b), added to B
 };
 
 // Scratch space reused between calls (world vertices of polygons); holds no physics.
@@ -71,7 +79,31 @@ struct ForceWorkspace {
   std::vector<Vec2> world_vertices;
   std::vector<PlacedShape> placed;
   std::vector<ContactPoint> scratch;
+  // Threaded pass: per-thread scratch, per-slot forces and the body -> slot gather table (CSR, each
+  // body's slots in ascending slot order, tagged with the body's role), valid for one list build.
+  std::vector<std::vector<ContactPoint>> thread_scratch;
+  std::vector<SlotForce> slot_force;
+  std::vector<std::uint8_t> slot_active;
+  std::vector<std::uint32_t> gather_start;  // N + 1
+  std::vector<std::uint32_t> gather_entry;  // 2 slot + (1 if the body is B)
+  const ContactList* gather_list = nullptr;
+  std::uint64_t gather_build = 0;
+  std::size_t gather_slots = 0;
 };
+
+// Process-wide switches of the force pass, for benchmarks and tests (defaults: fast path on, threading off
+// until measured on an unloaded machine, studies/bench/RESULTS.md). Neither changes the forces: the circle
+// fast path computes the same arithmetic as collide(), and the threaded pass gathers each body's contact
+// forces in slot order, as the serial pass sums them, so generalized forces, history and counts are
+// bit-identical for every thread count; only the energy sums are added per thread and then in thread order
+// (deterministic for a fixed thread count).
+struct ForcePassOptions {
+  bool circle_fast_path = true;  // circle-circle and circle-wall without the generic dispatch
+  bool threaded = false;         // OpenMP over slots when omp_get_max_threads() > 1 (off: see RESULTS.md)
+  std::size_t min_parallel_slots = 2048;  // below this the pass stays serial
+};
+void set_force_pass_options(const ForcePassOptions& options);
+ForcePassOptions force_pass_options();
 
 void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,
                      const ForceRequest& request, ForceWorkspace& workspace, ForceResult& result);

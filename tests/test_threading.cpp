@@ -1,0 +1,98 @@
+// Threading of the force pass (issue 6): deterministic for a fixed thread count, and equal to the
+// serial pass within round-off.
+//
+// Physics: 300 discs (radii uniform in [0.5, 1] m, density 2650 kg/m^3, kn = 1e8 N/m, ks = 5e7 N/m,
+// friction 0.5, normal damping ratio 0.3) released from a triangular lattice with random velocities
+// (components uniform in
+// [-3, 3] m/s) in a box under gravity 9.81 m/s^2, and integrated by central difference (Cundall & Strack
+// 1979) for 800 steps of 0.1 of the critical step: many contacts open and close.
+//
+// Held to: the threaded pass gathers every body's contact forces in ascending slot order, the order
+// in which the serial pass sums them, so the state after the run must be identical to the serial one
+// (checked here to 1e-12 relative, round-off); only the ledger's energy sums are added per thread
+// and then in thread order, which must agree to 1e-9 relative. Two runs with the same thread count
+// must give the same bits.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "critical_time_step.hpp"
+#include "force_evaluation.hpp"
+#include "test_support.hpp"
+
+namespace dem2d {
+namespace {
+
+struct Outcome {
+  BodyStateArray state;
+  LedgerRow row;
+};
+
+testing::SceneBuilder settling_scene() {
+  testing::SceneBuilder b;
+  b.scene.material.normal_stiffness_n_m = 1e8;
+  b.scene.material.shear_stiffness_n_m = 5e7;
+  b.scene.material.normal_damping_ratio = 0.3;
+  b.scene.material.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
+  const int columns = 20, rows = 15;
+  const double pitch = 2.02;
+  b.scene.domain = {0.0, (columns + 0.5) * pitch, 0.0, rows * pitch + 2.0};
+  std::mt19937_64 rng(7);
+  for (int row = 0; row < rows; ++row)
+    for (int col = 0; col < columns; ++col) {
+      auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+      const double r = 0.5 + 0.5 * uniform();
+      const Vec2 v{6.0 * uniform() - 3.0, 6.0 * uniform() - 3.0};
+      b.disc({(col + 0.5 + (row % 2 ? 0.5 : 0.0)) * pitch, 0.5 * pitch + row * pitch * std::sqrt(3.0) / 2.0},
+             r, v);
+    }
+  return b;
+}
+
+Outcome run(int threads, bool threaded) {
+  testing::SceneBuilder b = settling_scene();
+  const Scene& scene = b.finalize();
+  ForcePassOptions options;
+  options.threaded = threaded;
+  options.min_parallel_slots = 0;
+  set_force_pass_options(options);
+  omp_set_num_threads(threads);
+  const double dt = 0.1 * critical_time_step(scene).dt_s;
+  auto stepper = testing::central_difference(scene, b.state(), dt);
+  stepper->advance_to(800);
+  Outcome out{stepper->synchronized_state(), stepper->row()};
+  set_force_pass_options(ForcePassOptions{});
+  return out;
+}
+
+TEST(Threading, TwoThreadsEqualSerialWithinRoundOff) {
+  const Outcome serial = run(1, false);
+  const Outcome threaded = run(2, true);
+  ASSERT_EQ(serial.state.data.size(), threaded.state.data.size());
+  EXPECT_GT(serial.row.contacts, 10u);  // collisions under way (each lasts ~30 steps)
+  for (std::size_t k = 0; k < serial.state.data.size(); ++k)
+    EXPECT_NEAR(threaded.state.data[k], serial.state.data[k], 1e-12 * (1.0 + std::abs(serial.state.data[k])))
+        << "component " << k;
+  EXPECT_EQ(threaded.row.contacts, serial.row.contacts);
+  const double scale = std::abs(serial.row.kinetic_j) + std::abs(serial.row.potential_j) + 1.0;
+  EXPECT_NEAR(threaded.row.spring_j, serial.row.spring_j, 1e-9 * scale);
+  EXPECT_NEAR(threaded.row.damping_j, serial.row.damping_j, 1e-9 * scale);
+  EXPECT_NEAR(threaded.row.slip_j, serial.row.slip_j, 1e-9 * scale);
+}
+
+TEST(Threading, FixedThreadCountReproducesBits) {
+  const Outcome first = run(2, true);
+  const Outcome second = run(2, true);
+  ASSERT_EQ(first.state.data.size(), second.state.data.size());
+  EXPECT_EQ(std::memcmp(first.state.data.data(), second.state.data.data(),
+                        first.state.data.size() * sizeof(double)),
+            0);
+  EXPECT_EQ(std::memcmp(&first.row.energy_error_j, &second.row.energy_error_j, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&first.row.damping_j, &second.row.damping_j, sizeof(double)), 0);
+}
+
+}  // namespace
+}  // namespace dem2d
