@@ -79,7 +79,8 @@ void CentralDifference::evaluate(bool startup) {
   const double kick = startup ? 0.5 * dt : dt;
   double kinetic = 0.0;
   double work = 0.0;
-  std::vector<double> speed_level(3 * n);
+  std::vector<double>& speed_level = speed_level_;
+  speed_level.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const Body& b = scene_.bodies[i];
     double* e = &external_now_[3 * i];
