@@ -18,6 +18,9 @@ if(DEM2D_WERROR)
 endif()
 if(DEM2D_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 reports false maybe-uninitialized warnings inside libstdc++ (std::regex, std::function)
+  # when the sanitizers instrument inlined code; keep every other warning an error.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
