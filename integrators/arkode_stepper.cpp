@@ -1,16 +1,566 @@
-// Placeholder until the ARKODE adapter lands: refuses clearly.
+// The ARKODE adapter; the ODE layout, projection, resize and events are described in
+// arkode_stepper.hpp.
 #include "arkode_stepper.hpp"
 
+#include <arkode/arkode_erkstep.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
 #include <stdexcept>
+
+#include "arkode_tables.hpp"
+#include "butcher_tables.hpp"
+#include "narrow_phase.hpp"
 
 namespace dem2d {
 
-std::vector<std::string> arkode_table_names() { return {}; }
+std::vector<std::string> arkode_table_names() {
+  std::vector<std::string> names;
+  for (const ArkodeTableInfo& t : arkode_tables()) names.push_back(t.name);
+  return names;
+}
 
-void check_arkode_choice(const StepperChoice&) { throw std::invalid_argument("the ARKODE integrator is not built yet"); }
+namespace {
 
-std::unique_ptr<Stepper> make_arkode_stepper(const Scene&, const BodyStateArray&, const StepperChoice&) {
-  throw std::invalid_argument("the ARKODE integrator is not built yet");
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+std::string embedded_names() {
+  std::vector<std::string> names;
+  for (const ArkodeTableInfo& t : arkode_tables())
+    if (t.embedding_order > 0) names.push_back(t.name);
+  return join(names);
+}
+
+}  // namespace
+
+void check_arkode_choice(const StepperChoice& c) {
+  const ArkodeTableInfo* table = find_arkode_table(c.table);
+  if (!table)
+    throw std::invalid_argument("arkode.table = '" + c.table +
+                                "' is not a known Butcher table; valid names: " + join(arkode_table_names()));
+  if (c.adaptive && table->embedding_order == 0)
+    throw std::invalid_argument(
+        "arkode.table = '" + c.table +
+        "' has no embedded error estimate, so arkode.adaptive = true is impossible; use "
+        "arkode.adaptive = false or one of the embedded tables: " +
+        embedded_names() + " (all tables: " + join(arkode_table_names()) + ")");
+  std::ostringstream s;
+  if (!(c.dt_s > 0.0) || !std::isfinite(c.dt_s))
+    s << "run.dt = " << c.dt_s << " s must be > 0";
+  else if (c.adaptive && !(c.rtol > 0.0 && c.rtol < 1.0))
+    s << "arkode.rtol = " << c.rtol << " is out of range: a relative tolerance in (0, 1)";
+  else if (c.adaptive && c.rtol < 10.0 * std::numeric_limits<double>::epsilon())
+    s << "arkode.rtol = " << c.rtol
+      << " is below what double precision resolves (>= " << 10.0 * std::numeric_limits<double>::epsilon()
+      << ")";
+  else if (c.adaptive && !(c.atol > 0.0 && std::isfinite(c.atol)))
+    s << "arkode.atol = " << c.atol << " is out of range: an absolute tolerance > 0";
+  else if (!(c.max_step_s >= 0.0) || !std::isfinite(c.max_step_s))
+    s << "arkode.max_step = " << c.max_step_s << " s is out of range: >= 0 (0: no limit)";
+  if (!s.str().empty())
+    throw std::invalid_argument(s.str() + " (arkode.table valid names: " + join(arkode_table_names()) + ")");
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct ArkodeStepper::Impl {
+  Impl(const Scene& scene_, const StepperChoice& choice_) : scene(scene_), choice(choice_) {}
+  ~Impl() {
+    if (mem) ERKStepFree(&mem);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  const Scene& scene;
+  StepperChoice choice;
+  std::size_t n = 0;  // bodies
+  std::size_t k = 0;  // contact slots
+
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr;        // wraps y_data
+  std::vector<double> y_data;  // layout: arkode_stepper.hpp
+  std::vector<double> y_prev;  // the start of the step being taken (events)
+  double t_prev = 0.0;
+
+  ContactList list;
+  ForceWorkspace ws;
+  ForceResult res;
+  // res is the evaluation at (cache_t, cache_y) when cache_valid: the committed state after a
+  // step, which ARKODE asks for again as the first stage or for its dense output.
+  std::vector<double> cache_y;
+  double cache_t = 0.0;
+  bool cache_valid = false;
+
+  // Roots: placement scratch.
+  std::vector<PlacedShape> placed;
+  std::vector<Vec2> world_vertices;
+  std::vector<ContactPoint> scratch;
+
+  double t = 0.0;
+  std::uint64_t step = 0;
+  double pending_stop = -1.0;  // a root the current step is being retaken to (< 0: none)
+  int retakes = 0;
+  LedgerRow row;
+  double total0 = 0.0;
+  ArkodeCounters own;  // root stops, retakes, resizes, projections, force evaluations
+
+  std::string callback_error;
+  std::string arkode_message;
+
+  double* position() { return y_data.data(); }
+  double* velocity() { return y_data.data() + 3 * n; }
+  double* shear() { return y_data.data() + 6 * n; }
+  double* ledger() { return y_data.data() + 6 * n + k; }
+  std::size_t size() const { return 6 * n + k + 3; }
+
+  double load_scale(double time) const {
+    return choice.load_scale ? choice.load_scale(choice.load_context, time) : 1.0;
+  }
+
+  [[noreturn]] void fail(const char* call, int flag) {
+    char* name = ERKStepGetReturnFlagName(flag);
+    std::ostringstream s;
+    s << "ARKODE: " << call << " failed with " << (name ? name : "?") << " (" << flag << ") at t = " << t
+      << " s";
+    std::free(name);
+    if (!arkode_message.empty()) s << ": " << arkode_message;
+    if (!callback_error.empty()) s << "; " << callback_error;
+    throw std::runtime_error(s.str());
+  }
+  void check(int flag, const char* call) {
+    if (flag < 0) fail(call, flag);
+  }
+
+  // One force evaluation at Y (6N + K + 3 values); remember: keep it as the cached evaluation.
+  const ForceResult& evaluate(double time, const double* Y, bool remember) {
+    const std::size_t m = size();
+    if (cache_valid && time == cache_t && std::equal(Y, Y + m, cache_y.begin())) return res;
+    ForceRequest req;
+    req.form = ShearForm::rate;
+    req.shear_displacement_m = k ? Y + 6 * n : nullptr;
+    req.load_scale = load_scale(time);
+    evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
+    ++own.force_evaluations;
+    cache_valid = remember;
+    if (remember) {
+      cache_y.assign(Y, Y + m);
+      cache_t = time;
+    }
+    return res;
+  }
+
+  void rhs(double time, const double* Y, double* D) {
+    const ForceResult& r = evaluate(time, Y, false);
+    const double* v = Y + 3 * n;
+    const double* f = r.generalized_force.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Body& b = scene.bodies[i];
+      double* dx = D + 3 * i;
+      double* dv = D + 3 * n + 3 * i;
+      if (b.fixed) {
+        dx[0] = b.prescribed_velocity_m_s.x;
+        dx[1] = b.prescribed_velocity_m_s.y;
+        dx[2] = b.prescribed_omega_rad_s;
+        dv[0] = dv[1] = dv[2] = 0.0;
+        continue;
+      }
+      dx[0] = v[3 * i];
+      dx[1] = v[3 * i + 1];
+      dx[2] = v[3 * i + 2];
+      const double inv_m = 1.0 / b.mass_kg;
+      dv[0] = f[3 * i] * inv_m;
+      dv[1] = f[3 * i + 1] * inv_m;
+      dv[2] = b.inertia_kg_m2 > 0.0 ? f[3 * i + 2] / b.inertia_kg_m2 : 0.0;
+    }
+    for (std::size_t j = 0; j < k; ++j) D[6 * n + j] = r.shear_rate_m_s[j];
+    D[6 * n + k] = r.damping_power_w;
+    D[6 * n + k + 1] = r.slip_power_w;
+    D[6 * n + k + 2] = r.external_power_w;
+  }
+
+  // g_j = overlap of slot j (m; negative: gap), from the narrow phase at Y.
+  void gaps(const double* Y, double* g) {
+    const StateView state{Y, Y + 3 * n, n};
+    placed.resize(scene.primitives.size());
+    world_vertices.resize(scene.total_polygon_vertices);
+    for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+      const PrimitiveRef& ref = scene.primitives[p];
+      const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
+      const Vec2 x = state.x(ref.body);
+      const double c = std::cos(state.theta(ref.body));
+      const double sn = std::sin(state.theta(ref.body));
+      PlacedShape& out = placed[p];
+      out.kind = s.kind;
+      out.radius_m = s.radius_m;
+      out.p0 = x + rotate(s.p0, c, sn);
+      out.p1 = x + rotate(s.p1, c, sn);
+      out.vertices = nullptr;
+      out.vertex_count = 0;
+      if (s.kind == ShapeKind::polygon) {
+        Vec2* vtx = world_vertices.data() + scene.shape_vertex_offset[p];
+        for (std::size_t q = 0; q < s.vertices.size(); ++q) vtx[q] = x + rotate(s.vertices[q], c, sn);
+        out.vertices = vtx;
+        out.vertex_count = static_cast<int>(s.vertices.size());
+      }
+    }
+    const auto walls = scene.domain.walls();
+    std::size_t j = 0;
+    while (j < k) {
+      const ContactSlot& head = list.slots[j];
+      const std::size_t count = head.slot_count;
+      scratch.resize(count);
+      if (head.key.is_wall())
+        collide_wall(placed[head.primitive_a], walls[head.primitive_b], scratch.data());
+      else
+        collide(placed[head.primitive_a], placed[head.primitive_b], scratch.data());
+      const double far = -scene.primitives[head.primitive_a].characteristic_radius_m;
+      for (std::size_t s = 0; s < count; ++s)
+        g[j + s] = std::isfinite(scratch[s].overlap_m) ? scratch[s].overlap_m : far;
+      j += count;
+    }
+  }
+
+  void init_roots() {
+    if (!choice.events) return;
+    check(ERKStepRootInit(mem, static_cast<int>(k), k ? &Impl::root_callback : nullptr), "ERKStepRootInit");
+    if (k) check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+  }
+
+  // ERKStepReset to (time, y). In 6.4.1 a reset makes ARKODE estimate a fresh initial step, which
+  // is tiny; in adaptive mode the step ARKODE had planned next is handed back as the initial one
+  // (fixed mode keeps dt).
+  void reset(double time, const char* what) {
+    double h_last = 0.0;
+    if (choice.adaptive) check(ERKStepGetCurrentStep(mem, &h_last), "ERKStepGetCurrentStep");
+    check(ERKStepReset(mem, time, y), what);
+    if (choice.adaptive && h_last > 0.0) check(ERKStepSetInitStep(mem, h_last), "ERKStepSetInitStep");
+  }
+
+  // Post-step Coulomb projection (arkode_stepper.hpp, 1). Returns whether u_s changed.
+  bool project() {
+    if (k == 0) return false;
+    const ForceResult& r = evaluate(t, y_data.data(), true);
+    const Material& mat = scene.material;
+    const double mu = std::tan(mat.friction_angle_deg * M_PI / 180.0);
+    double* u = shear();
+    double released = 0.0;
+    bool changed = false;
+    for (std::size_t j = 0; j < k; ++j) {
+      if (u[j] == 0.0) continue;
+      const bool wall = list.slots[j].key.is_wall();
+      const double ks = wall ? 0.0 : mat.shear_stiffness_n_m;
+      const double u_cap = ks > 0.0 ? mu * std::max(r.normal_force_n[j], 0.0) / ks : 0.0;
+      if (std::abs(u[j]) <= u_cap) continue;
+      const double u_new = std::copysign(u_cap, u[j]);
+      released += 0.5 * ks * (u[j] * u[j] - u_new * u_new);
+      u[j] = u_new;
+      changed = true;
+    }
+    if (!changed) return false;
+    ledger()[1] += released;
+    cache_valid = false;
+    ++own.projections;
+    reset(t, "ERKStepReset (after the Coulomb projection)");
+    return true;
+  }
+
+  // Contact list rebuild and ERKStepResize (arkode_stepper.hpp, 2).
+  void rebuild_if_needed(bool force) {
+    const StateView view{position(), velocity(), n};
+    if (!force && !list.needs_rebuild(scene, view)) return;
+    const std::vector<ContactSlot> old_slots = list.slots;
+    std::vector<std::int64_t> previous;
+    list.build(scene, view, previous);
+    const std::size_t k_new = list.slots.size();
+    std::vector<double> fresh(6 * n + k_new + 3, 0.0);
+    std::copy(y_data.begin(), y_data.begin() + static_cast<std::ptrdiff_t>(6 * n), fresh.begin());
+    std::vector<char> kept(k, 0);
+    for (std::size_t j = 0; j < k_new; ++j)
+      if (previous[j] >= 0) {
+        const auto i = static_cast<std::size_t>(previous[j]);
+        fresh[6 * n + j] = shear()[i];
+        kept[i] = 1;
+      }
+    // A dropped slot is apart, so projected to 0 already; book anything left all the same.
+    double released = 0.0;
+    for (std::size_t i = 0; i < k; ++i)
+      if (!kept[i] && !old_slots[i].key.is_wall())
+        released += 0.5 * scene.material.shear_stiffness_n_m * shear()[i] * shear()[i];
+    for (int c = 0; c < 3; ++c) fresh[6 * n + k_new + static_cast<std::size_t>(c)] = ledger()[c];
+    fresh[6 * n + k_new + 1] += released;
+    y_data.swap(fresh);
+    k = k_new;
+    N_VDestroy(y);
+    y = N_VMake_Serial(static_cast<sunindextype>(size()), y_data.data(), ctx);
+    if (!y) throw std::runtime_error("ARKODE: N_VMake_Serial failed for the resized state");
+    cache_valid = false;
+    check(ERKStepResize(mem, y, 1.0, t, nullptr, nullptr), "ERKStepResize (after a contact list rebuild)");
+    ++own.resizes;
+    init_roots();
+  }
+
+  void after_accepted_step() {
+    for (double value : y_data)
+      if (!std::isfinite(value)) {
+        std::ostringstream s;
+        s << "the state is not finite (NaN or inf) at t = " << t << " s";
+        throw BlowUp(s.str(), step, 0);
+      }
+    project();
+    rebuild_if_needed(false);
+    if (choice.adaptive) limit_step_to_skin();
+  }
+
+  // The contact list is only checked between steps, so no body may move more than a quarter of the
+  // skin within one step, or a contact could be stepped over; adaptive steps are capped accordingly.
+  void limit_step_to_skin() {
+    double speed = 0.0;
+    const double* v = velocity();
+    for (std::size_t i = 0; i < n; ++i)
+      speed = std::max(speed, std::hypot(v[3 * i], v[3 * i + 1]) +
+                                  std::abs(v[3 * i + 2]) * scene.bodies[i].bounding_radius_m);
+    double h_max = speed > 0.0 ? 0.25 * list.skin_m / speed : 0.0;
+    if (choice.max_step_s > 0.0) h_max = h_max > 0.0 ? std::min(h_max, choice.max_step_s) : choice.max_step_s;
+    check(ERKStepSetMaxStep(mem, h_max), "ERKStepSetMaxStep");
+  }
+
+  // One accepted step (or one discarded attempt at a root) toward t_end; true once t_end is reached.
+  bool take_step(double t_end) {
+    const double stop = pending_stop > 0.0 ? std::min(pending_stop, t_end) : t_end;
+    check(ERKStepSetStopTime(mem, stop), "ERKStepSetStopTime");
+    if (choice.events) {
+      y_prev = y_data;
+      t_prev = t;
+    }
+    double tret = t;
+    const int flag = ERKStepEvolve(mem, stop, y, &tret, ARK_ONE_STEP);
+    check(flag, "ERKStepEvolve");
+    if (flag == ARK_ROOT_RETURN) {
+      // The RHS jumps at a root (the contact force appears or vanishes at overlap 0), so every
+      // stage must sit on one side of it: a step that straddles the root is retaken to end just
+      // before it (landing on the old branch, its last stage included), and the root itself is
+      // crossed by a micro-step of about 2 overshoot, whose error is O(jump * overshoot).
+      double t_step_end = tret;
+      check(ERKStepGetCurrentTime(mem, &t_step_end), "ERKStepGetCurrentTime");
+      const double h = t_step_end - t_prev;
+      const double eps = std::numeric_limits<double>::epsilon();
+      const double overshoot = std::max(1e-9 * choice.dt_s, 1e3 * eps * std::abs(t_step_end));
+      if (h <= 4.0 * overshoot || retakes >= 12) {
+        // A micro-step across the root (or too many retakes): accept it whole.
+        check(ERKStepGetDky(mem, t_step_end, 0, y), "ERKStepGetDky");
+        t = t_step_end;
+        ++own.root_stops;
+        retakes = 0;
+        pending_stop = -1.0;
+      } else {
+        std::copy(y_prev.begin(), y_prev.end(), y_data.begin());
+        t = t_prev;
+        reset(t_prev, "ERKStepReset (retaking a step to a root)");
+        pending_stop = tret - t_prev <= 2.0 * overshoot ? tret + overshoot : tret - overshoot;
+        ++retakes;
+        ++own.root_retakes;
+        return false;
+      }
+    } else {
+      t = tret;
+      if (pending_stop > 0.0 &&
+          t >= pending_stop - 1e3 * std::numeric_limits<double>::epsilon() * std::abs(t))
+        pending_stop = -1.0;
+      retakes = 0;
+    }
+    const double end_tol = 1e3 * std::numeric_limits<double>::epsilon() * (std::abs(t_end) + choice.dt_s);
+    const bool reached = t >= t_end - end_tol;
+    if (reached) t = t_end;
+    after_accepted_step();
+    return reached;
+  }
+
+  void compute_row() {
+    const ForceResult& r = evaluate(t, y_data.data(), true);
+    const double* v = velocity();
+    double kinetic = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Body& b = scene.bodies[i];
+      if (b.fixed) continue;
+      kinetic += 0.5 * b.mass_kg * (v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1]) +
+                 0.5 * b.inertia_kg_m2 * v[3 * i + 2] * v[3 * i + 2];
+    }
+    row.step = step;
+    row.time_s = t;
+    row.kinetic_j = kinetic;
+    row.potential_j = potential_energy(scene, StateView{position(), velocity(), n});
+    row.spring_j = r.spring_energy_j;
+    row.damping_j = ledger()[0];
+    row.slip_j = ledger()[1];
+    row.external_work_j = ledger()[2];
+    row.energy_error_j = row.total_j() - total0;
+    row.contacts = r.active_contacts;
+    row.max_overlap_ratio = r.max_overlap_ratio;
+    row.max_overlap_body = r.max_overlap_body;
+    fill_monitors(scene, r.generalized_force, v, row);
+    check_row(row, scene);
+  }
+
+  static int rhs_callback(sunrealtype time, N_Vector yv, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      self->rhs(time, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
+      return 0;
+    } catch (const std::exception& e) {
+      self->callback_error = std::string("the right-hand side threw: ") + e.what();
+    } catch (...) {
+      self->callback_error = "the right-hand side threw an unknown exception";
+    }
+    return -1;
+  }
+  static int root_callback(sunrealtype, N_Vector yv, sunrealtype* gout, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      self->gaps(N_VGetArrayPointer(yv), gout);
+      return 0;
+    } catch (const std::exception& e) {
+      self->callback_error = std::string("the root function threw: ") + e.what();
+    } catch (...) {
+      self->callback_error = "the root function threw an unknown exception";
+    }
+    return -1;
+  }
+  static void error_callback(int code, const char* module, const char* function, char* msg, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    if (code == ARK_WARNING) return;
+    self->arkode_message =
+        std::string(module ? module : "") + "::" + (function ? function : "") + ": " + (msg ? msg : "");
+  }
+};
+
+ArkodeStepper::ArkodeStepper(const Scene& scene, const BodyStateArray& initial, const StepperChoice& choice)
+    : impl_(std::make_unique<Impl>(scene, choice)) {
+  check_arkode_choice(choice);
+  Impl& s = *impl_;
+  s.n = initial.body_count;
+  if (scene.bodies.size() != s.n)
+    throw std::invalid_argument("ARKODE: the state and the scene disagree on the body count");
+  s.list.skin_m = choice.skin_m > 0.0 ? choice.skin_m : default_skin(scene);
+  std::vector<std::int64_t> previous;
+  s.list.build(scene, initial.view(), previous);
+  s.k = s.list.slots.size();
+  s.y_data.assign(s.size(), 0.0);
+  std::copy(initial.data.begin(), initial.data.begin() + static_cast<std::ptrdiff_t>(6 * s.n),
+            s.y_data.begin());
+  // Fixed bodies move at their prescribed velocity whatever the file said.
+  for (std::size_t i = 0; i < s.n; ++i) {
+    const Body& b = scene.bodies[i];
+    if (!b.fixed) continue;
+    s.velocity()[3 * i] = b.prescribed_velocity_m_s.x;
+    s.velocity()[3 * i + 1] = b.prescribed_velocity_m_s.y;
+    s.velocity()[3 * i + 2] = b.prescribed_omega_rad_s;
+  }
+
+  if (SUNContext_Create(nullptr, &s.ctx) != 0) throw std::runtime_error("ARKODE: SUNContext_Create failed");
+  s.y = N_VMake_Serial(static_cast<sunindextype>(s.size()), s.y_data.data(), s.ctx);
+  if (!s.y) throw std::runtime_error("ARKODE: N_VMake_Serial failed");
+  s.mem = ERKStepCreate(&Impl::rhs_callback, 0.0, s.y, s.ctx);
+  if (!s.mem) throw std::runtime_error("ARKODE: ERKStepCreate failed (out of memory?)");
+  s.check(ERKStepSetErrHandlerFn(s.mem, &Impl::error_callback, &s), "ERKStepSetErrHandlerFn");
+  s.check(ERKStepSetUserData(s.mem, &s), "ERKStepSetUserData");
+  if (!choice.adaptive) s.check(ERKStepSetFixedStep(s.mem, choice.dt_s), "ERKStepSetFixedStep");
+  ButcherTablePtr table = fsal_safe(make_butcher_table(choice.table));
+  if (!table) throw std::invalid_argument("arkode.table = '" + choice.table + "' could not be built");
+  s.check(ERKStepSetTable(s.mem, table.get()), "ERKStepSetTable");
+  if (choice.adaptive) {
+    s.check(ERKStepSStolerances(s.mem, choice.rtol, choice.atol), "ERKStepSStolerances");
+    if (choice.max_step_s > 0.0) s.check(ERKStepSetMaxStep(s.mem, choice.max_step_s), "ERKStepSetMaxStep");
+  }
+  s.check(ERKStepSetMaxNumSteps(s.mem, 1000000000L), "ERKStepSetMaxNumSteps");
+  s.init_roots();
+  if (choice.adaptive) s.limit_step_to_skin();
+
+  s.compute_row();
+  s.total0 = s.row.total_j();
+  s.row.energy_error_j = 0.0;
+}
+
+ArkodeStepper::~ArkodeStepper() = default;
+
+void ArkodeStepper::advance_to(std::uint64_t target) {
+  Impl& s = *impl_;
+  if (target <= s.step) return;
+  const double t_end = static_cast<double>(target) * s.choice.dt_s;
+  while (!s.take_step(t_end)) {
+  }
+  s.step = target;
+  s.compute_row();
+}
+
+std::uint64_t ArkodeStepper::step() const { return impl_->step; }
+LedgerRow ArkodeStepper::row() const { return impl_->row; }
+
+BodyStateArray ArkodeStepper::synchronized_state() const {
+  BodyStateArray out;
+  out.resize(impl_->n);
+  std::copy(impl_->y_data.begin(), impl_->y_data.begin() + static_cast<std::ptrdiff_t>(6 * impl_->n),
+            out.data.begin());
+  return out;
+}
+
+std::vector<ContactRecord> ArkodeStepper::contacts() {
+  const Impl& s = *impl_;
+  ForceRequest req;
+  req.form = ShearForm::rate;
+  req.shear_displacement_m = s.k ? s.y_data.data() + 6 * s.n : nullptr;
+  req.load_scale = s.load_scale(s.t);
+  req.record_contacts = true;
+  ForceWorkspace ws;
+  ForceResult r;
+  evaluate_forces(s.scene, StateView{s.y_data.data(), s.y_data.data() + 3 * s.n, s.n}, s.list, req, ws, r);
+  return r.contacts;
+}
+
+ArkodeCounters ArkodeStepper::counters() const {
+  const Impl& s = *impl_;
+  ArkodeCounters c = s.own;
+  long value = 0;
+  if (ERKStepGetNumSteps(s.mem, &value) == ARK_SUCCESS) c.steps = value;
+  if (ERKStepGetNumStepAttempts(s.mem, &value) == ARK_SUCCESS) c.attempts = value;
+  if (ERKStepGetNumRhsEvals(s.mem, &value) == ARK_SUCCESS) c.rhs_evaluations = value;
+  if (ERKStepGetNumErrTestFails(s.mem, &value) == ARK_SUCCESS) c.error_test_failures = value;
+  return c;
+}
+
+const ContactList& ArkodeStepper::contact_list() const { return impl_->list; }
+
+std::string ArkodeStepper::statistics() const {
+  const ArkodeCounters c = counters();
+  const Impl& s = *impl_;
+  std::ostringstream o;
+  o << "arkode " << s.choice.table << " (";
+  if (s.choice.adaptive)
+    o << "adaptive, rtol " << s.choice.rtol << ", atol " << s.choice.atol;
+  else
+    o << "fixed dt " << s.choice.dt_s << " s";
+  o << (s.choice.events ? ", events" : "") << "): steps " << c.steps << ", attempts " << c.attempts
+    << ", RHS evaluations " << c.rhs_evaluations << ", error-test failures " << c.error_test_failures
+    << ", root stops " << c.root_stops << " (retaken steps " << c.root_retakes << "), resizes " << c.resizes
+    << ", Coulomb projections " << c.projections << ", force evaluations " << c.force_evaluations
+    << ", candidate slots " << s.k;
+  return o.str();
+}
+
+std::unique_ptr<Stepper> make_arkode_stepper(const Scene& scene, const BodyStateArray& initial,
+                                             const StepperChoice& choice) {
+  return std::make_unique<ArkodeStepper>(scene, initial, choice);
 }
 
 }  // namespace dem2d

@@ -1,6 +1,47 @@
-// SUNDIALS ARKODE (ERKStep) over the same DEM model. See arkode_stepper.cpp for the ODE layout.
+// SUNDIALS ARKODE (ERKStep, explicit Runge-Kutta) over the same DEM model as central difference.
+//
+// The ODE state y, one contiguous array this class owns and wraps with N_VMake_Serial (ARKODE works
+// on it and its own clones; nothing is copied per stage):
+//
+//   index            size  content
+//   0                3N    x_i, y_i, theta_i            (state_layout.hpp; m, m, rad)
+//   3N               3N    vx_i, vy_i, omega_i          (m/s, m/s, rad/s)
+//   6N               K     u_s,k: tangential spring displacement of candidate slot k (m)
+//   6N + K           1     D_d: cumulative dashpot dissipation (J per m)        quadrature
+//   6N + K + 1       1     D_s: cumulative slip dissipation (J per m)           quadrature
+//   6N + K + 2       1     W_ext: cumulative external work (J per m)            quadrature
+//
+// with K the number of slots of the contact list (contact_list.hpp), which holds every pair inside
+// the skin. The right-hand side, from one call of evaluate_forces with ShearForm::rate:
+//   d(x)/dt   = v (fixed bodies: their prescribed velocity),  d(v)/dt = F / m, torque / I (0 if fixed)
+//   d(u_s)/dt = v_t while sticking, 0 while sliding or apart (contact_law.hpp, tangential_force_rate)
+//   d(D_d)/dt = dashpot power, d(D_s)/dt = slip power F_s v_slip, d(W)/dt = external power.
+// The RHS reads y and writes ydot only: stages and rejected steps leave no trace.
+//
+// After every accepted step, in this order:
+//   1. Coulomb projection: with F_n from a force evaluation at the new state, every |ks u_s| is
+//      clamped to mu F_n (apart slots and walls: u_s = 0); the released ks (u_s^2 - u_cap^2) / 2 is
+//      added to D_s, so the ledger loses nothing. If anything changed, ERKStepReset at the same time
+//      tells ARKODE that y jumped (step size and counters are kept).
+//   2. If the body motion exceeds half the skin, the contact list is rebuilt, u_s is remapped by
+//      slot key (new slots start at 0), y is re-allocated at its new size, wrapped afresh, and handed
+//      to ERKStepResize (hscale 1, same time); the roots are re-initialised.
+//
+// Events (choice.events): one root function per slot, g_k = overlap_k from the narrow phase (gaps
+// are negative). When ARKODE reports a sign change inside a step, the step is discarded
+// (ERKStepReset to its start) and retaken with its stop time at the root, repeatedly, until the
+// step ends on the far side of the root within round-off; so each step integrates a smooth piece
+// and the next one starts at the kink of contact onset or separation.
+//
+// Adaptive steps are capped so that no body moves more than a quarter of the skin per step (the
+// list is checked between steps only), and by arkode.max_step.
+//
+// Time: advance_to(step) integrates to step * dt (ERKStepSetStopTime), in ARK_ONE_STEP mode;
+// fixed steps of dt (ERKStepSetFixedStep) or adaptive (rtol, atol, max_step). Rows are computed at
+// those requested times only.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 
 #include "make_stepper.hpp"
@@ -8,6 +49,42 @@
 
 namespace dem2d {
 
-std::unique_ptr<Stepper> make_arkode_stepper(const Scene& scene, const BodyStateArray& initial, const StepperChoice& choice);
+struct ArkodeCounters {
+  long steps = 0;            // accepted steps (ERKStepGetNumSteps)
+  long attempts = 0;         // step attempts
+  long rhs_evaluations = 0;  // as counted by ARKODE
+  long error_test_failures = 0;
+  long root_stops = 0;         // steps that ended at a contact onset or separation
+  long root_retakes = 0;       // steps discarded and retaken to land on a root
+  long resizes = 0;            // ERKStepResize calls (contact list rebuilds)
+  long projections = 0;        // accepted steps whose Coulomb projection changed u_s
+  long force_evaluations = 0;  // calls of evaluate_forces (RHS, projection, rows), cache hits excluded
+};
+
+class ArkodeStepper : public Stepper {
+ public:
+  ArkodeStepper(const Scene& scene, const BodyStateArray& initial, const StepperChoice& choice);
+  ~ArkodeStepper() override;
+  ArkodeStepper(const ArkodeStepper&) = delete;
+  ArkodeStepper& operator=(const ArkodeStepper&) = delete;
+
+  void advance_to(std::uint64_t step) override;
+  std::uint64_t step() const override;
+  LedgerRow row() const override;
+  BodyStateArray synchronized_state() const override;
+  std::vector<ContactRecord> contacts() override;
+  std::string statistics() const override;
+
+  ArkodeCounters counters() const;
+  const ContactList& contact_list() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+std::unique_ptr<Stepper> make_arkode_stepper(const Scene& scene, const BodyStateArray& initial,
+                                             const StepperChoice& choice);
 
 }  // namespace dem2d
