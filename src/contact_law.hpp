@@ -55,6 +55,7 @@ struct TangentialForce {
   double damping_n = 0.0;             // -cs v_t while sticking, 0 while sliding
   double shear_displacement_m = 0.0;  // u_s after this evaluation (increment form)
   double shear_rate_m_s = 0.0;        // du_s/dt (rate form)
+  double slip_power_w = 0.0;          // rate form, while sliding
   bool sliding = false;
 };
 
@@ -88,11 +89,16 @@ inline TangentialForce tangential_force_increment(const ContactCoefficients& c, 
 }
 
 // Rate form (ARKODE): u_s is a state component. Sticking: du_s/dt = v_t and F_s = -ks u_s - cs v_t.
-// Sliding (|trial| > mu F_n): F_s = mu F_n sign(trial) and du_s/dt = 0 (the spring holds the cap);
-// the slip power is -F_s v_t. Then d/dt(ks u_s^2 / 2) + cs v_t^2 [stick] + slip power [slide]
-// = -F_s v_t exactly, so the ledger closes to the integrator's accuracy.
+// Sliding (|trial| > mu F_n): F_s = mu F_n sign(trial), and the spring rides the cap: u_s = -F_s / ks
+// changes at du_s/dt = -sign(trial) mu (dF_n/dt) / ks, with dF_n/dt taken as the spring part kn
+// delta_dot (normal_spring_rate); a post-step projection books any excess over the cap as slip.
+// The slip power is what is left of the contact's tangential power after the spring:
+//   P_slip = -F_s v_t - ks u_s du_s/dt,
+// so d/dt(ks u_s^2 / 2) + cs v_t^2 [stick] + P_slip [slide] = -F_s v_t exactly, and the ledger closes to
+// the integrator's accuracy. With normal_spring_rate = 0 the spring holds its value while sliding.
 inline TangentialForce tangential_force_rate(const ContactCoefficients& c, double shear_m,
-                                             double tangential_velocity_m_s, double normal_force_n) {
+                                             double tangential_velocity_m_s, double normal_force_n,
+                                             double normal_spring_rate_n_s = 0.0) {
   TangentialForce f;
   const double spring = -c.shear_stiffness_n_m * shear_m;
   const double damping = -c.shear_damping_n_s_m * tangential_velocity_m_s;
@@ -109,7 +115,10 @@ inline TangentialForce tangential_force_rate(const ContactCoefficients& c, doubl
     f.total_n = std::copysign(cap, trial);
     f.spring_n = f.total_n;
     f.damping_n = 0.0;
-    f.shear_rate_m_s = 0.0;
+    f.shear_rate_m_s = c.shear_stiffness_n_m > 0.0
+                           ? -std::copysign(1.0, trial) * c.friction_coefficient * normal_spring_rate_n_s / c.shear_stiffness_n_m
+                           : 0.0;
+    f.slip_power_w = -f.total_n * tangential_velocity_m_s - c.shear_stiffness_n_m * shear_m * f.shear_rate_m_s;
   }
   return f;
 }
