@@ -1,0 +1,185 @@
+// Shared by the convergence, timestep and energy studies (studies/*_study.cpp): the list of
+// integrator cases, cost counters, a two-worker case pool with progress, least-squares slopes and
+// small formatting helpers. Header-only; studies/ code, so no SUNDIALS types.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "arkode_stepper.hpp"
+#include "arkode_tables.hpp"
+#include "make_stepper.hpp"
+#include "scene.hpp"
+#include "state_layout.hpp"
+
+namespace dem2d::studies::kit {
+
+struct IntegratorCase {
+  std::string label;  // e.g. "cd-extrapolated", "classic-rk4+events"
+  StepperChoice choice;
+  int formal_order = 0;
+  int stages = 1;
+  bool central_difference = false;
+};
+
+// Central difference (extrapolated and lagged dashpot), then every offered ERK table with events
+// off and, when with_events, on. ARKODE cases are dropped (with a message) if the adapter refuses.
+inline std::vector<IntegratorCase> integrator_cases(bool with_events) {
+  std::vector<IntegratorCase> out;
+  for (DashpotVelocity d : {DashpotVelocity::extrapolated, DashpotVelocity::lagged}) {
+    IntegratorCase c;
+    c.label = d == DashpotVelocity::extrapolated ? "cd-extrapolated" : "cd-lagged";
+    c.choice.integrator = "central-difference";
+    c.choice.dashpot = d;
+    c.formal_order = 2;
+    c.central_difference = true;
+    out.push_back(c);
+  }
+  for (const ArkodeTableInfo& t : arkode_tables())
+    for (bool events : {false, true}) {
+      if (events && !with_events) continue;
+      IntegratorCase c;
+      c.label = t.name + (events ? "+events" : "");
+      if (c.label.rfind("ARKODE_", 0) == 0) c.label = c.label.substr(7);
+      c.choice.integrator = "arkode";
+      c.choice.table = t.name;
+      c.choice.events = events;
+      c.formal_order = t.order;
+      c.stages = t.stages;
+      out.push_back(c);
+    }
+  return out;
+}
+
+// Right-hand-side (force) evaluations so far: ARKODE's own count, or central difference's.
+inline long rhs_evaluations(const Stepper& s) {
+  if (const auto* a = dynamic_cast<const ArkodeStepper*>(&s)) return a->counters().rhs_evaluations;
+  const std::string st = s.statistics();
+  const std::string key = "force evaluations ";
+  const auto k = st.find(key);
+  return k == std::string::npos ? 0 : std::stol(st.substr(k + key.size()));
+}
+
+// Runs job(i) for i in [0, n) on min(2, cores) threads; prints progress to stderr.
+inline void run_cases(const std::string& study, std::size_t n, const std::function<void(std::size_t)>& job) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex print;
+  const unsigned workers = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (unsigned w = 0; w < workers; ++w)
+    pool.emplace_back([&] {
+      for (std::size_t i = next++; i < n; i = next++) {
+        job(i);
+        const std::size_t d = ++done;
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (d == n || d % std::max<std::size_t>(1, n / 20) == 0) {
+          std::lock_guard<std::mutex> lock(print);
+          std::cerr << study << ": " << d << "/" << n << " cases, " << std::fixed << std::setprecision(1)
+                    << el << " s\n";
+        }
+      }
+    });
+  for (std::thread& t : pool) t.join();
+}
+
+// Least-squares slope of log(y) against log(x) over the points with y > floor; NaN with < 2 points.
+inline double loglog_slope(const std::vector<double>& x, const std::vector<double>& y, double floor = 0.0) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+    if (!(y[i] > floor) || !std::isfinite(y[i]) || !(x[i] > 0)) continue;
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly, ++n;
+  }
+  if (n < 2) return std::nan("");
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+// Observed order over the asymptotic range: the `points` finest dt (x ascending or not) whose
+// error is above the round-off floor.
+inline double observed_order(std::vector<double> dt, std::vector<double> err, double floor,
+                             std::size_t points) {
+  std::vector<std::size_t> idx(dt.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return dt[a] < dt[b]; });
+  std::vector<double> x, y;
+  for (std::size_t i : idx)
+    if (err[i] > floor && std::isfinite(err[i]) && x.size() < points) x.push_back(dt[i]), y.push_back(err[i]);
+  return loglog_slope(x, y, floor);
+}
+
+inline std::string sci(double v, int digits = 2) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s << std::scientific << std::setprecision(digits) << v;
+  return s.str();
+}
+inline std::string fixed(double v, int digits = 2) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+inline void write_file(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream f(p);
+  f << text;
+}
+
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Scenes of discs and fixed segments with their initial state (as tests/test_support.hpp).
+struct SceneBuilder {
+  Scene scene;
+  std::vector<double> q, v;  // x, y, theta and vx, vy, omega per body
+  std::size_t add(Shape s, Vec2 velocity, bool fixed) {
+    Vec2 centroid;
+    Body b = make_body({s}, scene.material.density_kg_m3, centroid);
+    b.user_id = static_cast<std::int64_t>(scene.bodies.size()) + 1;
+    b.fixed = fixed;
+    scene.bodies.push_back(std::move(b));
+    q.insert(q.end(), {centroid.x, centroid.y, 0.0});
+    v.insert(v.end(), {velocity.x, velocity.y, 0.0});
+    return scene.bodies.size() - 1;
+  }
+  std::size_t disc(Vec2 c, double r, Vec2 velocity = {}) {
+    Shape s;
+    s.kind = ShapeKind::circle;
+    s.p0 = c;
+    s.radius_m = r;
+    return add(s, velocity, false);
+  }
+  std::size_t fixed_segment(Vec2 a, Vec2 b, double thickness) {
+    Shape s;
+    s.kind = ShapeKind::segment;
+    s.p0 = a;
+    s.p1 = b;
+    s.radius_m = 0.5 * thickness;
+    return add(s, {}, true);
+  }
+  BodyStateArray state() const {
+    BodyStateArray s;
+    s.resize(q.size() / 3);
+    std::copy(q.begin(), q.end(), s.position());
+    std::copy(v.begin(), v.end(), s.velocity());
+    return s;
+  }
+};
+
+}  // namespace dem2d::studies::kit

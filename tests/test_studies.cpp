@@ -1,0 +1,108 @@
+// The convergence, timestep and energy studies (studies/*_study.cpp) in their --quick form, run
+// through the dem2d-study binary into a temporary directory; their CSV tables are checked for the
+// properties the theory claims (VERIFICATION.md sec. 1 and 2):
+//   * convergence: classic RK4 with located events restores order 4 on the damped head-on impact
+//     (observed >= 3.5); without events the dashpot's jump at onset reduces it (< 3); central
+//     difference with the extrapolated dashpot is second order (1.7 .. 2.3) and with the lagged one
+//     first order in the dashpot (0.7 .. 1.3).
+//   * timestep: on the undamped lattice omega_max dt_max = 2 sqrt 2 for classic RK4 and 2 for
+//     central difference, each within 10%.
+//   * energy: every output is written; the elastic central-difference run stays within 1% of E0.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Rows of a CSV as maps from header name to cell text.
+std::vector<std::map<std::string, std::string>> csv_rows(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream h(line);
+  for (std::string c; std::getline(h, c, ',');) header.push_back(c);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, std::string> row;
+    std::stringstream r(line);
+    std::size_t k = 0;
+    for (std::string c; std::getline(r, c, ',') && k < header.size(); ++k) row[header[k]] = c;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+fs::path run_study(const std::string& name) {
+  const fs::path out = fs::temp_directory_path() / ("dem2d_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const fs::path log = out.string() + ".log";
+  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d-study " + name + " --quick --output " +
+                          out.string() + " > " + log.string() + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(log);
+  return out;
+}
+
+void expect_png(const fs::path& p) {
+  const std::string bytes = slurp(p);
+  ASSERT_GT(bytes.size(), 5000u) << p;
+  EXPECT_EQ(bytes.substr(1, 3), "PNG") << p;
+}
+
+TEST(Studies, ConvergenceQuickShowsEventsRestoreOrder) {
+  const fs::path out = run_study("convergence");
+  expect_png(out / "a_impact_damped_restitution.png");
+  EXPECT_NE(slurp(out / "summary.md").find("## Reading"), std::string::npos);
+  std::map<std::string, double> order;
+  for (const auto& r : csv_rows(out / "orders.csv"))
+    if (r.at("problem") == "a_impact_damped" && r.at("metric") == "restitution")
+      order[r.at("integrator")] = std::stod(r.at("observed_order"));
+  ASSERT_TRUE(order.count("classic-rk4+events") && order.count("classic-rk4") && order.count("cd-lagged"));
+  EXPECT_GE(order["classic-rk4+events"], 3.5);
+  EXPECT_LT(order["classic-rk4"], 3.0);
+  EXPECT_NEAR(order["cd-extrapolated"], 2.0, 0.3);
+  EXPECT_NEAR(order["cd-lagged"], 1.0, 0.3);
+}
+
+TEST(Studies, TimestepQuickMatchesImaginaryAxisIntervals) {
+  const fs::path out = run_study("timestep");
+  expect_png(out / "stability.png");
+  std::map<std::string, double> measured;
+  for (const auto& r : csv_rows(out / "timestep.csv"))
+    if (r.at("lattice") == "undamped") measured[r.at("integrator")] = std::stod(r.at("measured_omega_dt"));
+  EXPECT_NEAR(measured.at("classic-rk4") / (2.0 * std::sqrt(2.0)), 1.0, 0.10);
+  EXPECT_NEAR(measured.at("cd-extrapolated") / 2.0, 1.0, 0.10);
+  EXPECT_NEAR(measured.at("cd-lagged") / 2.0, 1.0, 0.10);
+}
+
+TEST(Studies, EnergyQuickWritesOutputsAndCentralDifferenceStaysClose) {
+  const fs::path out = run_study("energy");
+  expect_png(out / "energy.png");
+  double worst = 0.0;
+  int rows = 0;
+  for (const auto& r : csv_rows(out / "energy_drift.csv"))
+    if (r.at("integrator") == "cd-extrapolated") {
+      worst = std::max(worst, std::abs(std::stod(r.at("energy_error_over_e0"))));
+      ++rows;
+    }
+  EXPECT_GT(rows, 100);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_FALSE(csv_rows(out / "ledger_residual.csv").empty());
+}
+
+}  // namespace
