@@ -498,7 +498,17 @@ void ArkodeStepper::advance_to(std::uint64_t target) {
   Impl& s = *impl_;
   if (target <= s.step) return;
   const double t_end = static_cast<double>(target) * s.choice.dt_s;
+  // Guard against a stepper that stalls (e.g. an unstable table chattering across contact roots):
+  // more than a million attempts per requested dt is reported as a blow-up, not waited for.
+  const std::uint64_t budget = 1000000ull * (target - s.step) + 1000000ull;
+  std::uint64_t attempts = 0;
   while (!s.take_step(t_end)) {
+    if (++attempts > budget) {
+      std::ostringstream msg;
+      msg << "ARKODE made no progress: " << attempts << " step attempts without reaching t = " << t_end
+          << " s (now t = " << s.t << " s); the table is unstable at this dt or events chatter";
+      throw BlowUp(msg.str(), s.step, 0);
+    }
   }
   s.step = target;
   s.compute_row();
