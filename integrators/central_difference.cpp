@@ -51,7 +51,18 @@ double CentralDifference::load_scale(double time_s) const {
 
 void CentralDifference::evaluate(bool startup) {
   const StateView view = state_.view();
-  if (list_.needs_rebuild(scene_, view)) list_.build(scene_, view, history_);
+  if (list_.needs_rebuild(scene_, view)) {
+    // Remap the committed history into the spare buffer (the next evaluation overwrites it anyway)
+    // rather than into a fresh array: one history array less at the peak.
+    std::vector<std::int64_t> previous_index;
+    list_.build(scene_, view, previous_index);
+    std::vector<ContactHistory>& remapped = result_.new_history;
+    remapped.resize(previous_index.size());
+    for (std::size_t k = 0; k < previous_index.size(); ++k)
+      remapped[k] =
+          previous_index[k] >= 0 ? history_[static_cast<std::size_t>(previous_index[k])] : ContactHistory{};
+    history_.swap(remapped);
+  }
   const double dt = settings_.dt_s;
   const double time = static_cast<double>(step_) * dt;
   ForceRequest req;
@@ -59,6 +70,7 @@ void CentralDifference::evaluate(bool startup) {
   req.dt_s = startup ? 0.0 : dt;
   req.history = history_.empty() ? nullptr : history_.data();
   req.load_scale = load_scale(time);
+  req.record_normal_force = false;  // not used here: no per-slot force array
   if (settings_.dashpot == DashpotVelocity::extrapolated && !startup) {
     const double* vh = state_.velocity();
     for (std::size_t k = 0; k < dashpot_velocity_.size(); ++k)
@@ -79,7 +91,9 @@ void CentralDifference::evaluate(bool startup) {
   const double kick = startup ? 0.5 * dt : dt;
   double kinetic = 0.0;
   double work = 0.0;
-  std::vector<double>& speed_level = speed_level_;
+  // Velocities at level n for the monitors: written into the dashpot buffer, whose values the force
+  // pass has used already (scratch either way).
+  std::vector<double>& speed_level = dashpot_velocity_;
   speed_level.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const Body& b = scene_.bodies[i];

@@ -79,8 +79,7 @@ class CentralDifference : public Stepper {
   BodyStateArray state_;                   // x_n and v_{n-1/2}
   std::vector<double> velocity_next_;      // v_{n+1/2}
   std::vector<double> acceleration_prev_;  // a_{n-1} (free bodies)
-  std::vector<double> dashpot_velocity_;
-  std::vector<double> speed_level_;  // velocities at level n for the monitors (scratch)
+  std::vector<double> dashpot_velocity_;   // scratch: dashpot velocities, then level-n speeds (monitors)
   std::vector<double>
       external_prev_;  // external generalized force at n-1 (loads; minus contact force on movers)
   std::vector<double> external_now_;

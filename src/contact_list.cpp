@@ -76,9 +76,13 @@ bool ContactList::needs_rebuild(const Scene& scene, const StateView& state) cons
   return false;
 }
 
-void ContactList::build(const Scene& scene, const StateView& state, std::vector<std::int64_t>& previous_index) {
-  const std::vector<ContactSlot> old = std::move(slots);
-  slots.clear();
+void ContactList::build(const Scene& scene, const StateView& state,
+                        std::vector<std::int64_t>& previous_index) {
+  // Only the old keys are needed (for the history merge below): keep those (20 B a slot) and free the
+  // old slots (56 B) before the new ones are allocated, which lowers the peak of a rebuild.
+  std::vector<ContactKey> old(slots.size());
+  for (std::size_t k = 0; k < slots.size(); ++k) old[k] = slots[k].key;
+  std::vector<ContactSlot>().swap(slots);
   const std::uint32_t n_prim = static_cast<std::uint32_t>(scene.primitives.size());
   const double margin = 0.5 * skin_m;
   boxes_.resize(n_prim);
@@ -103,7 +107,69 @@ void ContactList::build(const Scene& scene, const StateView& state, std::vector<
             : m.shear_damping_n_s_m;
   };
 
+  // Slots in key order without a sort (and without the sort's buffer): the pairs come sorted by
+  // (primitive a, primitive b); a primitive's wall slots (body_b = kWallBody, the largest key) follow
+  // its pair slots. When primitives are numbered in (body, shape) order, as Scene::finalize numbers
+  // them, that is key order; otherwise an in-place sort restores it (keys are unique, so any sort
+  // gives the same order).
+  const Domain& d = scene.domain;
+  auto wall_near = [&](std::uint32_t p, std::uint32_t w) {
+    const Aabb& box = boxes_[p];
+    switch (w) {
+      case 0:
+        return box.lo.x <= d.xmin_m + margin;
+      case 1:
+        return box.hi.x >= d.xmax_m - margin;
+      case 2:
+        return box.lo.y <= d.ymin_m + margin;
+      default:
+        return box.hi.y >= d.ymax_m - margin;
+    }
+  };
+  // Exact slot count first, so the vector is allocated once.
+  std::size_t total = 0;
   for (const auto& [pa, pb] : pairs_) {
+    const PrimitiveRef& ra = scene.primitives[pa];
+    const PrimitiveRef& rb = scene.primitives[pb];
+    if (scene.bodies[ra.body].fixed && scene.bodies[rb.body].fixed) continue;
+    total +=
+        static_cast<std::size_t>(contact_slot_count(place_nominal(scene.bodies[ra.body].shapes[ra.shape]),
+                                                    place_nominal(scene.bodies[rb.body].shapes[rb.shape])));
+  }
+  for (std::uint32_t p = 0; p < n_prim; ++p) {
+    const PrimitiveRef& r = scene.primitives[p];
+    if (scene.bodies[r.body].fixed) continue;
+    int near_count = 0;
+    for (std::uint32_t w = 0; w < 4; ++w) near_count += wall_near(p, w) ? 1 : 0;
+    if (near_count > 0)
+      total += static_cast<std::size_t>(near_count *
+                                        wall_slot_count(place_nominal(scene.bodies[r.body].shapes[r.shape])));
+  }
+  slots.reserve(total);
+
+  auto add_walls = [&](std::uint32_t p) {
+    const PrimitiveRef& r = scene.primitives[p];
+    if (scene.bodies[r.body].fixed) return;
+    const Shape& s = scene.bodies[r.body].shapes[r.shape];
+    int count = -1;
+    for (std::uint32_t w = 0; w < 4; ++w) {
+      if (!wall_near(p, w)) continue;
+      if (count < 0) count = wall_slot_count(place_nominal(s));
+      ContactSlot slot;
+      slot.key = {r.body, r.shape, kWallBody, w, 0};
+      slot.primitive_a = p;
+      slot.primitive_b = w;
+      slot.slot_count = static_cast<std::uint32_t>(count);
+      damping_of(r.body, kWallBody, slot);
+      for (int k = 0; k < count; ++k) {
+        slot.key.slot = static_cast<std::uint32_t>(k);
+        slots.push_back(slot);
+      }
+    }
+  };
+  std::uint32_t wall_cursor = 0;
+  for (const auto& [pa, pb] : pairs_) {
+    while (wall_cursor < pa) add_walls(wall_cursor++);
     const PrimitiveRef& ra = scene.primitives[pa];
     const PrimitiveRef& rb = scene.primitives[pb];
     if (scene.bodies[ra.body].fixed && scene.bodies[rb.body].fixed) continue;
@@ -121,39 +187,16 @@ void ContactList::build(const Scene& scene, const StateView& state, std::vector<
       slots.push_back(slot);
     }
   }
-  // Walls.
-  const Domain& d = scene.domain;
-  for (std::uint32_t p = 0; p < n_prim; ++p) {
-    const PrimitiveRef& r = scene.primitives[p];
-    if (scene.bodies[r.body].fixed) continue;
-    const Aabb& box = boxes_[p];
-    const bool near[4] = {box.lo.x <= d.xmin_m + margin, box.hi.x >= d.xmax_m - margin,
-                          box.lo.y <= d.ymin_m + margin, box.hi.y >= d.ymax_m - margin};
-    const Shape& s = scene.bodies[r.body].shapes[r.shape];
-    const int count = wall_slot_count(place_nominal(s));
-    for (std::uint32_t w = 0; w < 4; ++w) {
-      if (!near[w]) continue;
-      ContactSlot slot;
-      slot.key = {r.body, r.shape, kWallBody, w, 0};
-      slot.primitive_a = p;
-      slot.primitive_b = w;
-      slot.slot_count = static_cast<std::uint32_t>(count);
-      damping_of(r.body, kWallBody, slot);
-      for (int k = 0; k < count; ++k) {
-        slot.key.slot = static_cast<std::uint32_t>(k);
-        slots.push_back(slot);
-      }
-    }
-  }
-  std::stable_sort(slots.begin(), slots.end(),
-                   [](const ContactSlot& x, const ContactSlot& y) { return x.key < y.key; });
+  while (wall_cursor < n_prim) add_walls(wall_cursor++);
+  const auto by_key = [](const ContactSlot& x, const ContactSlot& y) { return x.key < y.key; };
+  if (!std::is_sorted(slots.begin(), slots.end(), by_key)) std::sort(slots.begin(), slots.end(), by_key);
 
   // Merge old and new keys (both sorted).
   previous_index.assign(slots.size(), -1);
   std::size_t i = 0;
   for (std::size_t k = 0; k < slots.size(); ++k) {
-    while (i < old.size() && old[i].key < slots[k].key) ++i;
-    if (i < old.size() && old[i].key == slots[k].key) previous_index[k] = static_cast<std::int64_t>(i);
+    while (i < old.size() && old[i] < slots[k].key) ++i;
+    if (i < old.size() && old[i] == slots[k].key) previous_index[k] = static_cast<std::int64_t>(i);
   }
   reference_position_.assign(state.position, state.position + 3 * state.body_count);
   ++build_count;
@@ -165,8 +208,8 @@ void ContactList::build(const Scene& scene, const StateView& state, std::vector<
   remap_slots(history, previous_index, ContactHistory{});
 }
 
-void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_skin_m, std::uint64_t saved_build_count,
-                          std::vector<double> saved_reference_position) {
+void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_skin_m,
+                          std::uint64_t saved_build_count, std::vector<double> saved_reference_position) {
   slots = std::move(saved_slots);
   skin_m = saved_skin_m;
   build_count = saved_build_count;

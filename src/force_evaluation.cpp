@@ -63,28 +63,34 @@ void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws,
 
 // Circle A vs circle B: the arithmetic of capsule_capsule() for two point cores (narrow_phase.cpp),
 // so the result is bit-identical to collide().
-inline ContactPoint circle_circle(const PlacedShape& a, const PlacedShape& b) {
-  const Vec2 gap = b.p0 - a.p0;
+inline ContactPoint circle_circle(Vec2 xa, double ra, Vec2 xb, double rb) {
+  const Vec2 gap = xb - xa;
   const double distance = norm(gap);
   ContactPoint out;
   out.normal = distance > 1e-150 ? gap * (1.0 / distance) : Vec2{1.0, 0.0};
-  out.overlap_m = a.radius_m + b.radius_m - distance;
-  out.point = a.p0 + out.normal * (a.radius_m - 0.5 * out.overlap_m);
+  out.overlap_m = ra + rb - distance;
+  out.point = xa + out.normal * (ra - 0.5 * out.overlap_m);
   return out;
 }
 
-// What one range of slots adds up; summed over ranges in range order.
-struct Accumulator {
-  double spring_energy_j = 0.0;
-  double damping_increment_j = 0.0;
-  double slip_increment_j = 0.0;
-  double damping_power_w = 0.0;
-  double slip_power_w = 0.0;
-  double external_power_w = 0.0;
-  std::size_t active_contacts = 0;
-  double max_overlap_ratio = 0.0;
-  std::uint32_t max_overlap_body = 0;
-};
+// True when two circles are certainly apart: |gap|^2 exceeds (ra + rb)^2 by far more than the rounding
+// of either side, so circle_circle() would give overlap <= 0 (sqrt is monotone and correctly rounded).
+inline bool circles_certainly_apart(Vec2 xa, double ra, Vec2 xb, double rb) {
+  const Vec2 gap = xb - xa;
+  const double reach = ra + rb;
+  return dot(gap, gap) > reach * reach * (1.0 + 1e-9);
+}
+
+inline PlacedShape centred_circle(Vec2 x, double r) {
+  PlacedShape out;
+  out.kind = ShapeKind::circle;
+  out.p0 = x;
+  out.p1 = x;
+  out.radius_m = r;
+  return out;
+}
+
+using Accumulator = ForceAccumulator;
 
 struct PassContext {
   const Scene* scene;
@@ -97,6 +103,9 @@ struct PassContext {
   ContactCoefficients pair_coefficients;  // damping filled per slot
   ContactCoefficients wall_coefficients;
   bool fast_path;
+  const double* circle_radius;  // non-null: every primitive is a circle; only centres were placed
+  const Vec2* circle_centre;
+  double* normal_force;   // null: not recorded
   double* scatter_force;  // serial: add straight into the generalized force
   SlotForce* slot_force;  // threaded: store per slot, gathered later
   std::uint8_t* slot_active;
@@ -119,24 +128,64 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
     const ContactSlot& head = slots[k];
     const std::size_t count = head.slot_count;
     assert(head.key.slot == 0);
-    const PlacedShape& pa = ctx.placed[head.primitive_a];
     const bool wall = head.key.is_wall();
+    const std::uint32_t a = head.key.body_a;
+    const std::uint32_t b = head.key.body_b;
     const ContactPoint* contact_points;
     ContactPoint single;
-    if (ctx.fast_path && count == 1 && pa.kind == ShapeKind::circle &&
-        (wall || ctx.placed[head.primitive_b].kind == ShapeKind::circle)) {
-      if (wall)
-        collide_wall(pa, ctx.walls[head.primitive_b], &single);
-      else
-        single = circle_circle(pa, ctx.placed[head.primitive_b]);
+    if (ctx.circle_radius && count == 1) {
+      // Circles only: centres and radii from compact arrays.
+      const Vec2 xa = ctx.circle_centre[head.primitive_a];
+      const double ra_m = ctx.circle_radius[head.primitive_a];
+      if (wall) {
+        collide_wall(centred_circle(xa, ra_m), ctx.walls[head.primitive_b], &single);
+      } else {
+        const Vec2 xb = ctx.circle_centre[head.primitive_b];
+        const double rb_m = ctx.circle_radius[head.primitive_b];
+        if (circles_certainly_apart(xa, ra_m, xb, rb_m)) {
+          const ContactHistory* h = request.history ? request.history + k : nullptr;
+          const bool had = h && (h->normal_damping_force_n != 0.0 || h->shear_damping_force_n != 0.0 ||
+                                 h->shear_spring_force_n != 0.0);
+          if (!had || !increment) {
+            // Apart, and nothing to finish: what the general path writes for a slot out of contact.
+            if (ctx.normal_force) ctx.normal_force[k] = 0.0;
+            if (increment) r.new_history[k] = ContactHistory{};
+            if (!increment) r.shear_rate_m_s[k] = 0.0;
+            if (ctx.slot_active) ctx.slot_active[k] = 0;
+            k += 1;
+            continue;
+          }
+        }
+        single = circle_circle(xa, ra_m, xb, rb_m);
+      }
       contact_points = &single;
     } else {
-      scratch.resize(count);
-      if (wall)
-        collide_wall(pa, ctx.walls[head.primitive_b], scratch.data());
-      else
-        collide(pa, ctx.placed[head.primitive_b], scratch.data());
-      contact_points = scratch.data();
+      PlacedShape local_a, local_b;
+      const PlacedShape* pa = ctx.placed + head.primitive_a;
+      const PlacedShape* pb = wall ? nullptr : ctx.placed + head.primitive_b;
+      if (ctx.circle_radius) {  // nothing was placed
+        local_a = centred_circle(ctx.circle_centre[head.primitive_a], ctx.circle_radius[head.primitive_a]);
+        pa = &local_a;
+        if (!wall) {
+          local_b = centred_circle(ctx.circle_centre[head.primitive_b], ctx.circle_radius[head.primitive_b]);
+          pb = &local_b;
+        }
+      }
+      if (ctx.fast_path && count == 1 && pa->kind == ShapeKind::circle &&
+          (wall || pb->kind == ShapeKind::circle)) {
+        if (wall)
+          collide_wall(*pa, ctx.walls[head.primitive_b], &single);
+        else
+          single = circle_circle(pa->p0, pa->radius_m, pb->p0, pb->radius_m);
+        contact_points = &single;
+      } else {
+        scratch.resize(count);
+        if (wall)
+          collide_wall(*pa, ctx.walls[head.primitive_b], scratch.data());
+        else
+          collide(*pa, *pb, scratch.data());
+        contact_points = scratch.data();
+      }
     }
 
     ContactCoefficients coeff = ctx.wall_coefficients;
@@ -145,18 +194,13 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
       coeff.normal_damping_n_s_m = head.normal_damping_n_s_m;
       coeff.shear_damping_n_s_m = head.shear_damping_n_s_m;
     }
-    const std::uint32_t a = head.key.body_a;
-    const std::uint32_t b = head.key.body_b;
-    const double r_char_a = scene.primitives[head.primitive_a].characteristic_radius_m;
-    const double r_char =
-        wall ? r_char_a : std::min(r_char_a, scene.primitives[head.primitive_b].characteristic_radius_m);
 
     for (std::size_t s = 0; s < count; ++s) {
       const std::size_t slot = k + s;
       const ContactPoint& cp = contact_points[s];
       const ContactHistory prev = request.history ? request.history[slot] : ContactHistory{};
       // Every per-slot output is written here (no zero fill of whole arrays beforehand).
-      r.normal_force_n[slot] = 0.0;
+      if (ctx.normal_force) ctx.normal_force[slot] = 0.0;
       if (increment) r.new_history[slot] = ContactHistory{};
       if (!increment) r.shear_rate_m_s[slot] = 0.0;
       if (ctx.slot_active) ctx.slot_active[slot] = 0;
@@ -228,8 +272,11 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
         ctx.slot_active[slot] = 1;
       }
 
-      r.normal_force_n[slot] = fn.total_n;
+      if (ctx.normal_force) ctx.normal_force[slot] = fn.total_n;
       ++acc.active_contacts;
+      const double r_char_a = scene.primitives[head.primitive_a].characteristic_radius_m;
+      const double r_char =
+          wall ? r_char_a : std::min(r_char_a, scene.primitives[head.primitive_b].characteristic_radius_m);
       const double ratio = cp.overlap_m / r_char;
       if (ratio > acc.max_overlap_ratio) {
         acc.max_overlap_ratio = ratio;
@@ -334,13 +381,53 @@ void merge(Accumulator& into, const Accumulator& part) {
 void set_force_pass_options(const ForcePassOptions& options) { g_options = options; }
 ForcePassOptions force_pass_options() { return g_options; }
 
+// Whether every primitive is a circle centred on its body (cached per scene in the workspace).
+static void update_circle_cache(const Scene& scene, ForceWorkspace& ws) {
+  if (ws.circle_scene == &scene && ws.circle_primitives == scene.primitives.size()) return;
+  ws.circle_scene = &scene;
+  ws.circle_primitives = scene.primitives.size();
+  ws.all_circles = true;
+  ws.circle_radius_m.resize(scene.primitives.size());
+  ws.circle_offset_m.resize(scene.primitives.size());
+  for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+    const PrimitiveRef& ref = scene.primitives[p];
+    const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
+    if (s.kind != ShapeKind::circle) ws.all_circles = false;
+    ws.circle_radius_m[p] = s.radius_m;
+    ws.circle_offset_m[p] = s.p0;
+  }
+  if (!ws.all_circles) {
+    ws.circle_radius_m = {};
+    ws.circle_offset_m = {};
+  }
+}
+
+// World centres of circles: the arithmetic of place_range() for p0 (no rotation when centred).
+static void place_centres(const Scene& scene, const StateView& state, ForceWorkspace& ws, std::size_t begin,
+                          std::size_t end) {
+  for (std::size_t p = begin; p < end; ++p) {
+    const std::uint32_t body = scene.primitives[p].body;
+    const Vec2 x = state.x(body);
+    const Vec2 offset = ws.circle_offset_m[p];
+    if (offset.x == 0.0 && offset.y == 0.0) {
+      ws.circle_centre_m[p] = x;
+      continue;
+    }
+    const double th = state.theta(body);
+    ws.circle_centre_m[p] = x + rotate(offset, std::cos(th), std::sin(th));
+  }
+}
+
 void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,
                      const ForceRequest& request, ForceWorkspace& ws, ForceResult& r) {
   const std::size_t n = state.body_count;
   const std::size_t n_slots = list.slots.size();
   const ForcePassOptions options = g_options;
-  // Per-slot arrays are resized only; evaluate_slots writes every slot.
-  r.normal_force_n.resize(n_slots);
+  // Per-slot arrays are resized only (no reallocation once sized); evaluate_slots writes every slot.
+  if (request.record_normal_force)
+    r.normal_force_n.resize(n_slots);
+  else
+    r.normal_force_n.clear();
   if (request.form == ShearForm::increment) r.new_history.resize(n_slots);
   if (request.form == ShearForm::rate) r.shear_rate_m_s.resize(n_slots);
   r.contacts.clear();
@@ -350,15 +437,22 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
                         n_slots >= options.min_parallel_slots && n_slots > 0;
   const int threads = threaded ? max_threads : 1;
 
-  ws.placed.resize(scene.primitives.size());
-  ws.world_vertices.resize(scene.total_polygon_vertices);
+  update_circle_cache(scene, ws);
+  // Circles only, on the fast path: centres into a compact array instead of PlacedShapes.
+  const bool place = !(options.circle_fast_path && options.plain_disc_path && ws.all_circles);
+  if (place) {
+    ws.placed.resize(scene.primitives.size());
+    ws.world_vertices.resize(scene.total_polygon_vertices);
+  } else {
+    ws.circle_centre_m.resize(scene.primitives.size());
+  }
   PassContext ctx;
   ctx.scene = &scene;
   ctx.state = &state;
   ctx.list = &list;
   ctx.request = &request;
   ctx.result = &r;
-  ctx.placed = ws.placed.data();
+  ctx.placed = place ? ws.placed.data() : nullptr;
   ctx.walls = scene.domain.walls();
   ContactSlot pair_probe;
   pair_probe.key.body_b = 0;
@@ -367,13 +461,19 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   wall_probe.key.body_b = kWallBody;
   ctx.wall_coefficients = slot_coefficients(scene.material, wall_probe);
   ctx.fast_path = options.circle_fast_path;
+  ctx.circle_radius = place ? nullptr : ws.circle_radius_m.data();
+  ctx.circle_centre = place ? nullptr : ws.circle_centre_m.data();
+  ctx.normal_force = request.record_normal_force ? r.normal_force_n.data() : nullptr;
   ctx.scatter_force = nullptr;
   ctx.slot_force = nullptr;
   ctx.slot_active = nullptr;
 
   Accumulator total;
   if (!threaded) {
-    place_range(scene, state, ws, 0, scene.primitives.size());
+    if (place)
+      place_range(scene, state, ws, 0, scene.primitives.size());
+    else
+      place_centres(scene, state, ws, 0, scene.primitives.size());
     r.generalized_force.assign(3 * n, 0.0);
     ctx.scatter_force = r.generalized_force.data();
     evaluate_slots(ctx, 0, n_slots, ws.scratch, total);
@@ -383,30 +483,38 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     if (ws.gather_list != &list || ws.gather_build != list.build_count || ws.gather_slots != n_slots ||
         ws.gather_start.size() != n + 1)
       build_gather_table(list, n, ws);
+    const auto tn = static_cast<std::size_t>(threads);
     ws.slot_force.resize(n_slots);
     ws.slot_active.resize(n_slots);
-    ws.thread_scratch.resize(static_cast<std::size_t>(threads));
+    ws.thread_scratch.resize(tn);
     r.generalized_force.resize(3 * n);
     ctx.slot_force = ws.slot_force.data();
     ctx.slot_active = ws.slot_active.data();
-    // Fixed ranges per thread, moved forward to group heads.
-    std::vector<std::size_t> bound(static_cast<std::size_t>(threads) + 1);
-    for (int t = 0; t <= threads; ++t) {
-      std::size_t k = n_slots * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+    // Fixed (static) ranges per thread, moved forward to group heads; workspace arrays, no allocation.
+    ws.thread_bound.resize(tn + 1);
+    for (std::size_t t = 0; t <= tn; ++t) {
+      std::size_t k = n_slots * t / tn;
       while (k < n_slots && list.slots[k].key.slot != 0) ++k;
-      bound[static_cast<std::size_t>(t)] = k;
+      ws.thread_bound[t] = k;
     }
-    std::vector<Accumulator> slot_parts(static_cast<std::size_t>(threads));
-    std::vector<Accumulator> body_parts(static_cast<std::size_t>(threads));
+    ws.thread_slot_parts.assign(tn, Accumulator{});
+    ws.thread_body_parts.assign(tn, Accumulator{});
     const std::size_t n_prim = scene.primitives.size();
     double* f = r.generalized_force.data();
     const SlotForce* sf = ws.slot_force.data();
     const std::uint8_t* active = ws.slot_active.data();
+    const std::size_t* bound = ws.thread_bound.data();
+    Accumulator* slot_parts = ws.thread_slot_parts.data();
+    Accumulator* body_parts = ws.thread_body_parts.data();
+    // One parallel region per call, two barriers: placement before the slots, slot forces before the
+    // gather (static ranges; no barrier per body or per slot).
 #pragma omp parallel num_threads(threads)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
-      const auto tn = static_cast<std::size_t>(threads);
-      place_range(scene, state, ws, n_prim * t / tn, n_prim * (t + 1) / tn);
+      if (place)
+        place_range(scene, state, ws, n_prim * t / tn, n_prim * (t + 1) / tn);
+      else
+        place_centres(scene, state, ws, n_prim * t / tn, n_prim * (t + 1) / tn);
 #pragma omp barrier
       evaluate_slots(ctx, bound[t], bound[t + 1], ws.thread_scratch[t], slot_parts[t]);
 #pragma omp barrier
@@ -417,15 +525,15 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
           const std::uint32_t entry = ws.gather_entry[e];
           const std::uint32_t slot = entry >> 1;
           if (!active[slot]) continue;
-          const SlotForce& s = sf[slot];
+          const SlotForce& sl = sf[slot];
           if (entry & 1U) {
-            fx += s.force_on_b.x;
-            fy += s.force_on_b.y;
-            tz += s.torque_b;
+            fx += sl.force_on_b.x;
+            fy += sl.force_on_b.y;
+            tz += sl.torque_b;
           } else {
-            fx -= s.force_on_b.x;
-            fy -= s.force_on_b.y;
-            tz -= s.torque_a;
+            fx -= sl.force_on_b.x;
+            fy -= sl.force_on_b.y;
+            tz -= sl.torque_a;
           }
         }
         f[3 * i] = fx;
@@ -434,8 +542,8 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
         add_body_loads(scene, state, request, f, i, body_parts[t]);
       }
     }
-    for (const Accumulator& part : slot_parts) merge(total, part);
-    for (const Accumulator& part : body_parts) total.external_power_w += part.external_power_w;
+    for (std::size_t t = 0; t < tn; ++t) merge(total, slot_parts[t]);
+    for (std::size_t t = 0; t < tn; ++t) total.external_power_w += body_parts[t].external_power_w;
   }
 
   r.spring_energy_j = total.spring_energy_j;

@@ -32,6 +32,9 @@ struct ForceRequest {
   const double* dashpot_velocity = nullptr;
   double load_scale = 1.0;       // multiplies every body's external load
   bool record_contacts = false;  // fill ForceResult::contacts
+  // Fill ForceResult::normal_force_n (the rate form's slip cap needs it; central difference does not,
+  // and skips 8 bytes per slot of memory and traffic).
+  bool record_normal_force = true;
 };
 
 // One active contact, for force-chain pictures, VTK output and fabric.
@@ -50,7 +53,7 @@ struct ForceResult {
       generalized_force;  // 3N: fx, fy (N/m), torque (N m/m); gravity and loads on free bodies
   std::vector<ContactHistory> new_history;  // per slot (increment form: what to commit)
   std::vector<double> shear_rate_m_s;       // per slot (rate form)
-  std::vector<double> normal_force_n;       // per slot, applied total (0 when apart)
+  std::vector<double> normal_force_n;       // per slot, applied total (0 when apart); when requested
   std::vector<ContactRecord> contacts;      // when requested
 
   double spring_energy_j = 0.0;  // sum of kn delta^2/2 + ks u_s^2/2, walls included
@@ -74,7 +77,22 @@ struct SlotForce {
   double torque_b = 0.0;  // cross(rb, force_on_b), added to B
 };
 
-// Scratch space reused between calls (world vertices of polygons); holds no physics.
+// What one range of slots (or bodies) adds up; summed over ranges in range order.
+struct ForceAccumulator {
+  double spring_energy_j = 0.0;
+  double damping_increment_j = 0.0;
+  double slip_increment_j = 0.0;
+  double damping_power_w = 0.0;
+  double slip_power_w = 0.0;
+  double external_power_w = 0.0;
+  std::size_t active_contacts = 0;
+  double max_overlap_ratio = 0.0;
+  std::uint32_t max_overlap_body = 0;
+};
+
+// Scratch space reused between calls (world vertices of polygons); holds no physics. Between
+// contact-list rebuilds evaluate_forces allocates nothing. The circle cache below is keyed on the scene's
+// address and primitive count: a workspace must not outlive an in-place edit of its scene's shapes.
 struct ForceWorkspace {
   std::vector<Vec2> world_vertices;
   std::vector<PlacedShape> placed;
@@ -89,6 +107,17 @@ struct ForceWorkspace {
   const ContactList* gather_list = nullptr;
   std::uint64_t gather_build = 0;
   std::size_t gather_slots = 0;
+  std::vector<std::size_t> thread_bound;            // threads + 1 slot ranges (group heads)
+  std::vector<ForceAccumulator> thread_slot_parts;  // per thread
+  std::vector<ForceAccumulator> thread_body_parts;  // per thread
+  // Scenes made only of circles (plain discs): the pass places centres only (16 bytes per primitive
+  // instead of a PlacedShape) and reads radii from here. Valid for circle_scene and circle_primitives.
+  const Scene* circle_scene = nullptr;
+  std::size_t circle_primitives = 0;
+  bool all_circles = false;
+  std::vector<double> circle_radius_m;  // per primitive
+  std::vector<Vec2> circle_offset_m;    // per primitive: centre in the body frame
+  std::vector<Vec2> circle_centre_m;    // per primitive: world centre at this state
 };
 
 // Process-wide switches of the force pass, for benchmarks and tests (defaults: fast path on, threading off
@@ -99,7 +128,10 @@ struct ForceWorkspace {
 // (deterministic for a fixed thread count).
 struct ForcePassOptions {
   bool circle_fast_path = true;  // circle-circle and circle-wall without the generic dispatch
-  bool threaded = false;         // OpenMP over slots when omp_get_max_threads() > 1 (off: see RESULTS.md)
+  // With the fast path, scenes of circles only: centres placed into a compact array (no PlacedShape),
+  // and pairs certainly apart skipped before the square root.
+  bool plain_disc_path = true;
+  bool threaded = false;  // OpenMP over slots when omp_get_max_threads() > 1 (off: see RESULTS.md)
   std::size_t min_parallel_slots = 2048;  // below this the pass stays serial
 };
 void set_force_pass_options(const ForcePassOptions& options);

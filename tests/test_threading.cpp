@@ -52,10 +52,9 @@ testing::SceneBuilder settling_scene() {
   return b;
 }
 
-Outcome run(int threads, bool threaded) {
+Outcome run(int threads, bool threaded, ForcePassOptions options = {}) {
   testing::SceneBuilder b = settling_scene();
   const Scene& scene = b.finalize();
-  ForcePassOptions options;
   options.threaded = threaded;
   options.min_parallel_slots = 0;
   set_force_pass_options(options);
@@ -92,6 +91,25 @@ TEST(Threading, FixedThreadCountReproducesBits) {
             0);
   EXPECT_EQ(std::memcmp(&first.row.energy_error_j, &second.row.energy_error_j, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&first.row.damping_j, &second.row.damping_j, sizeof(double)), 0);
+}
+
+// The plain-disc path (circles only: centres placed into a compact array, pairs certainly apart skipped
+// before the square root) and the circle fast path compute the generic dispatch's arithmetic: the
+// same bits, serial and threaded.
+TEST(Threading, PlainDiscPathEqualsGenericBits) {
+  ForcePassOptions generic;
+  generic.circle_fast_path = false;
+  generic.plain_disc_path = false;
+  ForcePassOptions circle;
+  circle.plain_disc_path = false;
+  const Outcome reference = run(1, false, generic);
+  for (const Outcome& other : {run(1, false, circle), run(1, false), run(2, true)}) {
+    ASSERT_EQ(reference.state.data.size(), other.state.data.size());
+    EXPECT_EQ(std::memcmp(reference.state.data.data(), other.state.data.data(),
+                          reference.state.data.size() * sizeof(double)),
+              0);
+    EXPECT_EQ(other.row.contacts, reference.row.contacts);
+  }
 }
 
 }  // namespace

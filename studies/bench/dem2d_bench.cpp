@@ -21,8 +21,10 @@
 // the case minus VmRSS before it, with the peak reset through /proc/self/clear_refs), and threads.
 #include <malloc.h>
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -33,6 +35,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -47,6 +50,19 @@
 #include "make_stepper.hpp"
 #include "scene.hpp"
 
+// Counts every operator new of the process (the library included), to show that the timed steps
+// allocate nothing.
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
 namespace {
 
 using dem2d::BodyStateArray;
@@ -58,7 +74,6 @@ constexpr double kRadiusMax_m = 1.0;
 constexpr double kZeta = 0.3;
 constexpr double kSettleZeta = 0.7;
 constexpr double kDtFactor = 0.1;
-constexpr std::size_t kTileMax = 10000;
 
 struct Options {
   std::vector<std::size_t> n{1000, 10000, 100000, 1000000};
@@ -72,6 +87,8 @@ struct Options {
   std::size_t arkode_max_n = 100000;
   std::size_t lammps_max_n = 1000000;
   std::string cache_dir = "out/bench";
+  std::size_t tile = 2500;  // discs per settled tile (larger N repeat it side by side)
+  double skin_m = 0.0;      // 0: the library's default skin
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -109,6 +126,10 @@ Options parse(int argc, char** argv) {
       o.arkode_max_n = static_cast<std::size_t>(std::stod(v7));
     } else if (const char* v8 = value("--lammps-max-n")) {
       o.lammps_max_n = static_cast<std::size_t>(std::stod(v8));
+    } else if (const char* v9 = value("--tile")) {
+      o.tile = static_cast<std::size_t>(std::stod(v9));
+    } else if (const char* v10 = value("--skin")) {
+      o.skin_m = std::stod(v10);
     } else if (a == "--vs-lammps") {
       o.vs_lammps = true;
     } else if (a == "--compare") {
@@ -118,7 +139,7 @@ Options parse(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::cout << "dem2d-bench [--n=1000,10000,...] [--steps=S] [--warmup=W] [--threads=1,2] [--vs-lammps]\n"
                    "            [--compare] [--no-arkode] [--arkode-max-n=N] [--lammps-max-n=N]\n"
-                   "            [--settle-steps=S] [--cache-dir=out/bench]\n";
+                   "            [--settle-steps=S] [--cache-dir=out/bench] [--tile=2500] [--skin=m]\n";
       std::exit(0);
     } else {
       throw std::invalid_argument("unknown option '" + a + "' (see --help)");
@@ -165,6 +186,7 @@ long reset_peak_and_rss_kib() {
 struct Bed {
   Scene scene;
   BodyStateArray state;
+  double dt_s = 0.0;  // the deck's step (critical_time_step is costly at large N: computed once)
 };
 
 struct TileShape {
@@ -263,6 +285,7 @@ Bed settled_tile(std::size_t n, const Options& o) {
       return bed;
     }
   }
+  std::fprintf(stderr, "  settling a tile of %zu discs (cached afterwards in %s)\n", n, path.c_str());
   std::mt19937_64 rng(20240606u + n);
   auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   bed.state.resize(n);
@@ -305,7 +328,8 @@ Bed settled_tile(std::size_t n, const Options& o) {
 
 // The bed of N discs: the tile repeated side by side; the deck material.
 Bed make_bed(std::size_t n, const Options& o) {
-  const std::size_t tiles = (n + kTileMax - 1) / kTileMax;
+  const std::size_t tile_max = std::max<std::size_t>(o.tile, 1);
+  const std::size_t tiles = (n + tile_max - 1) / tile_max;
   const std::size_t per_tile = (n + tiles - 1) / tiles;
   const Bed tile = settled_tile(per_tile, o);
   const double width = tile.scene.domain.width_m();
@@ -324,6 +348,12 @@ Bed make_bed(std::size_t n, const Options& o) {
     }
   }
   bed.scene.finalize();
+  // critical_time_step() is a minimum over bodies (thousands of 3 x 3 eigenproblems each): the bed
+  // holds the tile's bodies only, so the tile under the deck material gives the same minimum at a
+  // fraction of the cost (at N = 1e6 the whole bed would take many minutes).
+  Scene probe = tile.scene;
+  probe.material = bed.scene.material;
+  bed.dt_s = deck_dt(probe);
   return bed;
 }
 
@@ -337,6 +367,7 @@ struct Measure {
   double kinetic_j = 0.0;
   long peak_bytes = 0;
   std::uint64_t checksum = 0;  // of the final state's bits
+  double allocations_per_step = 0.0;
 };
 
 std::uint64_t state_hash(const BodyStateArray& s) {
@@ -349,12 +380,14 @@ std::uint64_t state_hash(const BodyStateArray& s) {
   return h;
 }
 
-Measure run_central_difference(const Bed& bed, long warmup, long steps, long rss_before_kib) {
+Measure run_central_difference(const Bed& bed, long warmup, long steps, long rss_before_kib, double skin_m) {
   dem2d::StepperChoice choice;
-  choice.dt_s = deck_dt(bed.scene);
+  choice.dt_s = bed.dt_s;
+  choice.skin_m = skin_m;
   auto stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
   stepper->advance_to(static_cast<std::uint64_t>(warmup));
   Measure m;
+  const std::uint64_t allocations0 = g_allocations.load();
   const auto start = std::chrono::steady_clock::now();
   double contacts = 0.0;
   const long chunk = std::max(1L, steps / 10);
@@ -364,6 +397,8 @@ Measure run_central_difference(const Bed& bed, long warmup, long steps, long rss
     contacts += static_cast<double>(stepper->row().contacts) * static_cast<double>(to - s);
   }
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.allocations_per_step =
+      static_cast<double>(g_allocations.load() - allocations0) / static_cast<double>(steps);
   m.steps = steps;
   m.mean_active_contacts = contacts / static_cast<double>(steps);
   m.peak_bytes = (status_kib("VmHWM") - rss_before_kib) * 1024;
@@ -380,10 +415,10 @@ void print_line(const char* label, std::size_t n, const Measure& m, int threads)
   const double ns_contact = 1e9 * m.seconds / (static_cast<double>(m.steps) * m.mean_active_contacts);
   std::printf(
       "%-22s N=%-8zu contacts/disc=%.3f  particle-steps/s=%.4g  ns/contact=%.2f  bytes/disc=%.0f  threads=%d"
-      "  KE=%.4g J  hash=%016llx\n",
+      "  KE=%.4g J  allocs/step=%.3g  hash=%016llx\n",
       label, n, m.contacts_per_disc, ps, ns_contact,
       static_cast<double>(m.peak_bytes) / static_cast<double>(n), threads, m.kinetic_j,
-      static_cast<unsigned long long>(m.checksum));
+      m.allocations_per_step, static_cast<unsigned long long>(m.checksum));
   std::fflush(stdout);
 }
 
@@ -392,7 +427,7 @@ void run_arkode(const Bed& bed, long steps, double cd_seconds_per_step, int thre
   choice.integrator = "arkode";
   choice.table = "classic-rk4";
   choice.adaptive = false;
-  choice.dt_s = deck_dt(bed.scene);
+  choice.dt_s = bed.dt_s;
   std::unique_ptr<dem2d::Stepper> stepper;
   try {
     stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
@@ -467,7 +502,7 @@ std::string write_lammps_deck(const Bed& bed, const std::string& dir, long warmu
   // Mean effective mass of a disc pair (radius 0.75): gamman = c / m* at it.
   const double m_mean = m.density_kg_m3 * M_PI * 0.75 * 0.75;
   const double gamman = 2.0 * kZeta * std::sqrt(m.normal_stiffness_n_m / (0.5 * m_mean));
-  const double dt = deck_dt(bed.scene);
+  const double dt = bed.dt_s;
   const double skin = dem2d::default_skin(bed.scene);
   std::ofstream f(dir + "/in.bench");
   f.precision(17);
@@ -525,6 +560,16 @@ LammpsResult run_lammps(const Bed& bed, const std::string& dir, long warmup, lon
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenMP threads that spin at barriers (libgomp's default, OMP_WAIT_POLICY=active) lose their time
+  // slices to each other when the cores are shared: the threaded pass measured 20-50x slower than
+  // the serial one on this loaded machine, and faster than serial with passive waiting (RESULTS.md). The wait
+  // policy is read once when libgomp starts, so the bench re-executes itself with it unless the caller chose
+  // one.
+  if (!std::getenv("OMP_WAIT_POLICY")) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: carry on with the default policy
+  }
+  std::printf("# OMP_WAIT_POLICY=%s\n", std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "");
   try {
     const Options o = parse(argc, argv);
     const bool lammps = o.vs_lammps && have_command("lmp");
@@ -538,7 +583,7 @@ int main(int argc, char** argv) {
           o.steps > 0 ? o.steps : std::clamp(static_cast<long>(2e7 / static_cast<double>(n)), 20L, 1000L);
       const long warmup = o.warmup >= 0 ? o.warmup : std::max(5L, steps / 10);
       std::printf("# N=%zu (requested %zu), dt=%.4g s, warm-up %ld, timed steps %ld\n", n, n_requested,
-                  deck_dt(bed.scene), warmup, steps);
+                  bed.dt_s, warmup, steps);
       double cd_per_step = 0.0;
       Measure last;
       for (int t : o.threads) {
@@ -546,19 +591,23 @@ int main(int argc, char** argv) {
         if (o.compare) {
           dem2d::ForcePassOptions before;
           before.circle_fast_path = false;
+          before.plain_disc_path = false;
           before.threaded = false;
           dem2d::set_force_pass_options(before);
-          print_line("before (generic)", n, run_central_difference(bed, warmup, steps, rss0), t);
+          print_line("before (generic)", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
           dem2d::ForcePassOptions fast = before;
           fast.circle_fast_path = true;
           dem2d::set_force_pass_options(fast);
-          print_line("+ circle fast path", n, run_central_difference(bed, warmup, steps, rss0), t);
+          print_line("+ circle fast path", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
+          fast.plain_disc_path = true;
+          dem2d::set_force_pass_options(fast);
+          print_line("+ plain-disc path", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
         }
         dem2d::ForcePassOptions all;
-        all.threaded = true;  // the threaded pass (off by default in the library)
+        all.threaded = t > 1;  // the threaded pass (off by default in the library)
         dem2d::set_force_pass_options(all);
-        last = run_central_difference(bed, warmup, steps, rss0);
-        print_line("central-difference", n, last, t);
+        last = run_central_difference(bed, warmup, steps, rss0, o.skin_m);
+        print_line(t > 1 ? "central-difference thr" : "central-difference", n, last, t);
         cd_per_step = last.seconds / static_cast<double>(last.steps);
         if (o.arkode && n <= o.arkode_max_n) run_arkode(bed, steps, cd_per_step, t);
       }
