@@ -249,7 +249,8 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
         } else {
           const double u =
               request.shear_displacement_m ? request.shear_displacement_m[slot] : prev.shear_displacement_m;
-          ft = tangential_force_rate(coeff, u, v_t, fn.total_n);
+          // The spring rides the Coulomb cap while sliding: dF_n/dt ~ kn delta_dot = -kn v_n.
+          ft = tangential_force_rate(coeff, u, v_t, fn.total_n, -coeff.normal_stiffness_n_m * v_n);
         }
       }
       if (wall) ft = TangentialForce{};
@@ -302,7 +303,7 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
       } else {
         r.shear_rate_m_s[slot] = ft.shear_rate_m_s;
         acc.damping_power_w -= fn.damping_n * v_n + ft.damping_n * v_t;
-        if (ft.sliding) acc.slip_power_w -= ft.total_n * v_t;
+        if (ft.sliding) acc.slip_power_w += ft.slip_power_w;
       }
       if (request.record_contacts) {
         ContactRecord rec;
