@@ -21,8 +21,8 @@ void fill_monitors(const Scene& scene, const std::vector<double>& f, const doubl
   for (std::size_t i = 0; i < scene.bodies.size(); ++i) {
     if (scene.bodies[i].fixed) continue;
     ++n_free;
-    const double fm = std::hypot(f[3 * i], f[3 * i + 1]);
-    const double vm = std::hypot(v[3 * i], v[3 * i + 1]);
+    const double fm = std::sqrt(f[3 * i] * f[3 * i] + f[3 * i + 1] * f[3 * i + 1]);
+    const double vm = std::sqrt(v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1]);
     sum_f += fm;
     sum_v += vm;
     max_f = std::max(max_f, fm);

@@ -42,7 +42,8 @@ Body make_body(std::vector<Shape> world_shapes, double density_kg_m3, Vec2& cent
   body.mass_kg = mp.mass_kg;
   body.inertia_kg_m2 = mp.inertia_kg_m2;
   body.area_m2 = mp.area_m2;
-  centroid_m = mp.centroid_m;
+  // A lone circle's centroid is its centre, exactly (the body-frame offset must be 0, not 1e-16).
+  centroid_m = world_shapes.size() == 1 && world_shapes[0].kind == ShapeKind::circle ? world_shapes[0].p0 : mp.centroid_m;
   for (Shape& s : world_shapes) {
     s.p0 -= centroid_m;
     s.p1 -= centroid_m;

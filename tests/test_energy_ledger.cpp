@@ -5,9 +5,8 @@
 //    bound). The ledger books every dissipative term with the same trapezoid that moves the product
 //    kinetic energy (energy_ledger.hpp), so what remains is the scheme's own error at contact onset and
 //    separation, O((omega dt)^2) of each collision's energy.
-// 2. The same gas undamped and frictionless: the error must not drift. Central difference conserves a
-//    shadow energy, so |energy_error| stays bounded; we require the late-time mean |error| to be no
-//    larger than twice the early-time mean (a secular drift would grow it in proportion to time).
+// 2. Undamped and frictionless: with persistent contacts the error is bounded (2a); with colliding
+//    discs it is a random walk of the onset/separation kinks (2b).
 // 3. External work: a constant load on a free disc and a fixed body moving at a prescribed velocity.
 #include <gtest/gtest.h>
 
@@ -59,7 +58,62 @@ TEST(EnergyLedger, SettlingPackingClosesWithinOneThousandthOfDissipation) {
       << ", slip " << r.slip_j << ")";
 }
 
-TEST(EnergyLedger, UndampedFrictionlessGasHasNoSecularDrift) {
+// 2a. Persistent contacts: a compressed square lattice whose contacts never open. For a linear
+//     spring network the product-form energy of central difference is conserved exactly; the contact
+//     geometry (normals turn with the motion) adds a weak nonlinearity, and then symplectic leapfrog
+//     keeps a shadow energy within O((omega dt)^2) of the vibration energy, with no secular drift
+//     (Hairer, Lubich & Wanner, Geometric Numerical Integration, ch. IX). Checks: over 40,000 steps
+//     |energy_error| stays below (omega dt)^2 / 4 of the initial kinetic (vibration) energy, at both
+//     0.1 and 0.05 of the critical step. (Measured: about 1e-12 J, 4e-7 of the vibration energy and
+//     5e-11 of the static spring energy, i.e. at the round-off floor of the sums, so no order can be
+//     read from it; a secular drift of the ledger would stand far above it.)
+double lattice_max_error(double dt_factor, double& kinetic0) {
+  testing::SceneBuilder sb;
+  const int side = 8;
+  const double r = 0.01, overlap = 2e-5, pitch = 2 * r - overlap;
+  // In equilibrium: the walls (stiffness kn) are pressed by the same overlap as the disc pairs.
+  const double size = pitch * (side - 1) + 2 * (r - overlap);
+  sb.scene.domain = {0.0, size, 0.0, size};
+  sb.scene.gravity_m_s2 = {0.0, 0.0};
+  Material& m = sb.scene.material;
+  m.normal_stiffness_n_m = 1e6;
+  m.shear_stiffness_n_m = 0.0;
+  m.friction_angle_deg = 0.0;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double v_amp = 0.02 * overlap * std::sqrt(m.normal_stiffness_n_m / (2650.0 * M_PI * r * r));
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j)
+      sb.disc({r - overlap + pitch * i, r - overlap + pitch * j}, r, {v_amp * u(rng), v_amp * u(rng)});
+  const Scene& scene = sb.finalize();
+  const double dt_crit = critical_time_step(scene).dt_s;
+  auto cd = testing::central_difference(scene, sb.state(), dt_factor * dt_crit);
+  const std::size_t contacts0 = cd->row().contacts;
+  kinetic0 = cd->row().kinetic_j;
+  const auto steps = static_cast<std::uint64_t>(std::llround(40000 * 0.1 / dt_factor));
+  double worst = 0.0;
+  for (std::uint64_t n = 20; n <= steps; n += 20) {
+    cd->advance_to(n);
+    EXPECT_EQ(cd->row().contacts, contacts0) << "a contact opened at step " << n;
+    worst = std::max(worst, std::abs(cd->row().energy_error_j));
+  }
+  return worst;
+}
+
+TEST(EnergyLedger, UndampedLatticeEnergyErrorIsBounded) {
+  double kinetic0 = 0.0;
+  const double err = lattice_max_error(0.1, kinetic0);
+  const double err_half = lattice_max_error(0.05, kinetic0);
+  std::printf("lattice: max |error| %g J at 0.1 dt_crit, %g J at 0.05; initial kinetic %g J\n", err, err_half, kinetic0);
+  const double omega_dt = 2.0 * 0.1;  // dt = 0.1 of a step whose omega dt is at most 2
+  EXPECT_LE(err, 0.25 * omega_dt * omega_dt * kinetic0);
+  EXPECT_LE(err_half, 0.25 * omega_dt * omega_dt * kinetic0);
+}
+
+// 2b. A gas of colliding discs: each contact onset and separation adds an error of either sign of
+//     about kn (v dt)^2 / 12 (energy_ledger.hpp), a random walk rather than a drift. Over 40,000 steps
+//     at dt = 0.1 of critical it must stay below 1% of the energy (measured: about 0.2%).
+TEST(EnergyLedger, UndampedFrictionlessGasStaysWithinOnePercent) {
   testing::SceneBuilder sb;
   sb.scene.domain = {0.0, 0.6, 0.0, 0.6};
   Material& m = sb.scene.material;
@@ -70,20 +124,14 @@ TEST(EnergyLedger, UndampedFrictionlessGasHasNoSecularDrift) {
   const Scene& scene = sb.finalize();
   const double dt = 0.1 * critical_time_step(scene).dt_s;
   auto cd = testing::central_difference(scene, sb.state(), dt);
-  const std::uint64_t steps = 40000, window = steps / 4;
-  double early = 0.0, late = 0.0;
-  for (std::uint64_t n = 100; n <= steps; n += 100) {
-    cd->advance_to(n);
-    const double e = std::abs(cd->row().energy_error_j);
-    if (n <= window) early += e;
-    if (n > steps - window) late += e;
-  }
-  const double total = cd->row().kinetic_j + cd->row().spring_j;
-  EXPECT_EQ(cd->row().damping_j, 0.0);
-  EXPECT_EQ(cd->row().slip_j, 0.0);
-  EXPECT_LE(late, 2.0 * early + 1e-12) << "early mean " << early / 100 << " J, late mean " << late / 100 << " J";
-  std::printf("undamped gas: early mean |error| %g J, late %g J, final %g J, E_k+E_s %g J, E_p %g J\n", early / 100, late / 100,
-              cd->row().energy_error_j, total, cd->row().potential_j);
+  const LedgerRow r0 = cd->row();
+  cd->advance_to(40000);
+  const LedgerRow r = cd->row();
+  EXPECT_EQ(r.damping_j, 0.0);
+  EXPECT_EQ(r.slip_j, 0.0);
+  const double scale = r0.kinetic_j + std::abs(r.potential_j - r0.potential_j) + r.kinetic_j;
+  std::printf("undamped gas: energy_error %g J of %g J\n", r.energy_error_j, scale);
+  EXPECT_LE(std::abs(r.energy_error_j), 1e-2 * scale);
 }
 
 TEST(EnergyLedger, ExternalWorkOfLoadsAndMovingBodiesIsBooked) {
