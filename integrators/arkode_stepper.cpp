@@ -114,7 +114,8 @@ struct ArkodeStepper::Impl {
   int retakes = 0;
   LedgerRow row;
   double total0 = 0.0;
-  ArkodeCounters own;  // root stops, retakes, resizes, projections, force evaluations
+  ArkodeCounters own;   // root stops, retakes, resizes, projections, force evaluations
+  ArkodeCounters base;  // ARKODE's own counts before a restart (its memory restarts from 0)
 
   std::string callback_error;
   std::string arkode_message;
@@ -387,6 +388,26 @@ struct ArkodeStepper::Impl {
     return reached;
   }
 
+  // A fresh ERKStep memory at (t0, y) with the run's options (constructor and restore).
+  void create_memory(double t0) {
+    if (mem) ERKStepFree(&mem);
+    mem = ERKStepCreate(&Impl::rhs_callback, t0, y, ctx);
+    if (!mem) throw std::runtime_error("ARKODE: ERKStepCreate failed (out of memory?)");
+    check(ERKStepSetErrHandlerFn(mem, &Impl::error_callback, this), "ERKStepSetErrHandlerFn");
+    check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+    if (!choice.adaptive) check(ERKStepSetFixedStep(mem, choice.dt_s), "ERKStepSetFixedStep");
+    ButcherTablePtr table = fsal_safe(make_butcher_table(choice.table));
+    if (!table) throw std::invalid_argument("arkode.table = '" + choice.table + "' could not be built");
+    check(ERKStepSetTable(mem, table.get()), "ERKStepSetTable");
+    if (choice.adaptive) {
+      check(ERKStepSStolerances(mem, choice.rtol, choice.atol), "ERKStepSStolerances");
+      if (choice.max_step_s > 0.0) check(ERKStepSetMaxStep(mem, choice.max_step_s), "ERKStepSetMaxStep");
+    }
+    check(ERKStepSetMaxNumSteps(mem, 1000000000L), "ERKStepSetMaxNumSteps");
+    init_roots();
+    if (choice.adaptive) limit_step_to_skin();
+  }
+
   void compute_row() {
     const ForceResult& r = evaluate(t, y_data.data(), true);
     const double* v = velocity();
@@ -471,21 +492,7 @@ ArkodeStepper::ArkodeStepper(const Scene& scene, const BodyStateArray& initial, 
   if (SUNContext_Create(nullptr, &s.ctx) != 0) throw std::runtime_error("ARKODE: SUNContext_Create failed");
   s.y = N_VMake_Serial(static_cast<sunindextype>(s.size()), s.y_data.data(), s.ctx);
   if (!s.y) throw std::runtime_error("ARKODE: N_VMake_Serial failed");
-  s.mem = ERKStepCreate(&Impl::rhs_callback, 0.0, s.y, s.ctx);
-  if (!s.mem) throw std::runtime_error("ARKODE: ERKStepCreate failed (out of memory?)");
-  s.check(ERKStepSetErrHandlerFn(s.mem, &Impl::error_callback, &s), "ERKStepSetErrHandlerFn");
-  s.check(ERKStepSetUserData(s.mem, &s), "ERKStepSetUserData");
-  if (!choice.adaptive) s.check(ERKStepSetFixedStep(s.mem, choice.dt_s), "ERKStepSetFixedStep");
-  ButcherTablePtr table = fsal_safe(make_butcher_table(choice.table));
-  if (!table) throw std::invalid_argument("arkode.table = '" + choice.table + "' could not be built");
-  s.check(ERKStepSetTable(s.mem, table.get()), "ERKStepSetTable");
-  if (choice.adaptive) {
-    s.check(ERKStepSStolerances(s.mem, choice.rtol, choice.atol), "ERKStepSStolerances");
-    if (choice.max_step_s > 0.0) s.check(ERKStepSetMaxStep(s.mem, choice.max_step_s), "ERKStepSetMaxStep");
-  }
-  s.check(ERKStepSetMaxNumSteps(s.mem, 1000000000L), "ERKStepSetMaxNumSteps");
-  s.init_roots();
-  if (choice.adaptive) s.limit_step_to_skin();
+  s.create_memory(0.0);
 
   s.compute_row();
   s.total0 = s.row.total_j();
@@ -542,11 +549,86 @@ ArkodeCounters ArkodeStepper::counters() const {
   const Impl& s = *impl_;
   ArkodeCounters c = s.own;
   long value = 0;
-  if (ERKStepGetNumSteps(s.mem, &value) == ARK_SUCCESS) c.steps = value;
-  if (ERKStepGetNumStepAttempts(s.mem, &value) == ARK_SUCCESS) c.attempts = value;
-  if (ERKStepGetNumRhsEvals(s.mem, &value) == ARK_SUCCESS) c.rhs_evaluations = value;
-  if (ERKStepGetNumErrTestFails(s.mem, &value) == ARK_SUCCESS) c.error_test_failures = value;
+  if (ERKStepGetNumSteps(s.mem, &value) == ARK_SUCCESS) c.steps = s.base.steps + value;
+  if (ERKStepGetNumStepAttempts(s.mem, &value) == ARK_SUCCESS) c.attempts = s.base.attempts + value;
+  if (ERKStepGetNumRhsEvals(s.mem, &value) == ARK_SUCCESS) c.rhs_evaluations = s.base.rhs_evaluations + value;
+  if (ERKStepGetNumErrTestFails(s.mem, &value) == ARK_SUCCESS)
+    c.error_test_failures = s.base.error_test_failures + value;
   return c;
+}
+
+ArkodeCheckpoint ArkodeStepper::checkpoint() const {
+  const Impl& s = *impl_;
+  ArkodeCheckpoint c;
+  c.step = s.step;
+  c.t_s = s.t;
+  c.dt_s = s.choice.dt_s;
+  c.body_count = s.n;
+  c.y = s.y_data;
+  c.slots = s.list.slots;
+  c.skin_m = s.list.skin_m;
+  c.build_count = s.list.build_count;
+  c.reference_position = s.list.reference_position();
+  c.total0_j = s.total0;
+  sunrealtype h = 0.0;
+  if (ERKStepGetLastStep(s.mem, &h) == ARK_SUCCESS) c.h_last_s = h;
+  if (ERKStepGetCurrentStep(s.mem, &h) == ARK_SUCCESS) c.h_next_s = h;
+  c.pending_stop_s = s.pending_stop;
+  c.retakes = static_cast<std::uint64_t>(s.retakes);
+  c.counters = counters();
+  c.row = s.row;
+  c.table = s.choice.table;
+  c.adaptive = s.choice.adaptive ? 1 : 0;
+  c.events = s.choice.events ? 1 : 0;
+  c.rtol = s.choice.rtol;
+  c.atol = s.choice.atol;
+  c.max_step_s = s.choice.max_step_s;
+  return c;
+}
+
+std::string arkode_checkpoint_mismatch(const ArkodeCheckpoint& c, std::size_t n,
+                                       const StepperChoice& choice) {
+  std::ostringstream why;
+  why.precision(17);
+  if (c.body_count != n)
+    why << "it holds " << c.body_count << " bodies, the scene " << n;
+  else if (c.dt_s != choice.dt_s)
+    why << "it was written with dt = " << c.dt_s << " s, this run has dt = " << choice.dt_s << " s";
+  else if (c.table != choice.table || (c.adaptive != 0) != choice.adaptive ||
+           (c.events != 0) != choice.events ||
+           (choice.adaptive && (c.rtol != choice.rtol || c.atol != choice.atol)) ||
+           c.max_step_s != choice.max_step_s)
+    why << "it was written with other arkode options (table " << c.table << ", adaptive " << c.adaptive
+        << ", events " << c.events << ", rtol " << c.rtol << ", atol " << c.atol << ", max_step "
+        << c.max_step_s << "): give the same [arkode] settings";
+  else if (c.y.size() != 6 * n + c.slots.size() + 3 || c.reference_position.size() != 3 * n ||
+           !(c.skin_m > 0.0) || !std::isfinite(c.t_s))
+    why << "its ARKODE state does not fit the scene";
+  return why.str();
+}
+
+void ArkodeStepper::restore(const ArkodeCheckpoint& c) {
+  Impl& s = *impl_;
+  const std::string why = arkode_checkpoint_mismatch(c, s.n, s.choice);
+  if (!why.empty()) throw std::invalid_argument(why);
+  s.list.restore(c.slots, c.skin_m, c.build_count, c.reference_position);
+  s.k = c.slots.size();
+  s.y_data = c.y;
+  N_VDestroy(s.y);
+  s.y = N_VMake_Serial(static_cast<sunindextype>(s.size()), s.y_data.data(), s.ctx);
+  if (!s.y) throw std::runtime_error("ARKODE: N_VMake_Serial failed for the restored state");
+  s.t = c.t_s;
+  s.step = c.step;
+  s.total0 = c.total0_j;
+  s.row = c.row;
+  s.pending_stop = c.pending_stop_s;
+  s.retakes = static_cast<int>(std::min<std::uint64_t>(c.retakes, 1000));
+  s.cache_valid = false;
+  s.own = c.counters;
+  s.base = c.counters;
+  s.create_memory(c.t_s);
+  if (s.choice.adaptive && c.h_next_s > 0.0)
+    s.check(ERKStepSetInitStep(s.mem, c.h_next_s), "ERKStepSetInitStep");
 }
 
 const ContactList& ArkodeStepper::contact_list() const { return impl_->list; }

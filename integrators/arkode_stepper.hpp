@@ -43,7 +43,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
+#include "contact_list.hpp"
+#include "energy_ledger.hpp"
 #include "make_stepper.hpp"
 #include "stepper.hpp"
 
@@ -61,6 +65,38 @@ struct ArkodeCounters {
   long force_evaluations = 0;  // calls of evaluate_forces (RHS, projection, rows), cache hits excluded
 };
 
+// Everything an ArkodeStepper carries between steps (checkpoint and restart; tests/ARKODE_RESTART.md).
+// ARKODE's own memory is not saved: restore() re-creates it at (t, y) with the same options and
+// hands it the step ARKODE had planned next (ERKStepGetCurrentStep) as its initial step.
+struct ArkodeCheckpoint {
+  std::uint64_t step = 0;
+  double t_s = 0.0;
+  double dt_s = 0.0;
+  std::uint64_t body_count = 0;
+  std::vector<double> y;  // 6N + K + 3 (layout above)
+  std::vector<ContactSlot> slots;
+  double skin_m = 0.0;
+  std::uint64_t build_count = 0;
+  std::vector<double> reference_position;
+  double total0_j = 0.0;
+  double h_last_s = 0.0;         // ERKStepGetLastStep
+  double h_next_s = 0.0;         // ERKStepGetCurrentStep: the step to attempt next
+  double pending_stop_s = -1.0;  // a root a step is being retaken to (< 0: none)
+  std::uint64_t retakes = 0;
+  ArkodeCounters counters;
+  LedgerRow row;
+  // The options it was written with; restore() refuses a checkpoint of other options.
+  std::string table;
+  std::uint64_t adaptive = 0;
+  std::uint64_t events = 0;
+  double rtol = 0.0;
+  double atol = 0.0;
+  double max_step_s = 0.0;
+};
+
+// Why a checkpoint does not fit a run of n bodies with these options ("" if it fits).
+std::string arkode_checkpoint_mismatch(const ArkodeCheckpoint& c, std::size_t n, const StepperChoice& choice);
+
 class ArkodeStepper : public Stepper {
  public:
   ArkodeStepper(const Scene& scene, const BodyStateArray& initial, const StepperChoice& choice);
@@ -77,6 +113,11 @@ class ArkodeStepper : public Stepper {
 
   ArkodeCounters counters() const;
   const ContactList& contact_list() const;
+
+  ArkodeCheckpoint checkpoint() const;
+  // Continues from a checkpoint of the same scene and options; throws std::invalid_argument if it
+  // does not fit.
+  void restore(const ArkodeCheckpoint& c);
 
   struct Impl;
 

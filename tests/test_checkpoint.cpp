@@ -1,4 +1,4 @@
-// Checkpoint and restart under central difference (run.checkpoint_every, dem2d --restart).
+// Checkpoint and restart under central difference and ARKODE (run.checkpoint_every, dem2d --restart).
 //
 // The stepper is deterministic: x_{n+1} = x_n + dt v_{n+1/2}, v_{n+1/2} = v_{n-1/2} + dt F(x_n, ...)/m,
 // with F a function of the state, the committed contact history and the contact list. A checkpoint
@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "checkpoint.hpp"
 #include "input_error.hpp"
@@ -178,17 +180,15 @@ TEST(Checkpoint, BadCheckpointsAreRefusedWithExitTwo) {
       {"version", version, "format version 9", " --run.steps=200"},
       {"other_dt", good, "was written with dt", " --run.steps=200 --run.dt=1e-6"},
       {"done", good, "nothing to continue", " --run.steps=100"},
-      {"arkode", good, "not supported under run.integrator = arkode", " --run.steps=200 --run.integrator=arkode"},
+      {"arkode", good, "was written under run.integrator = central-difference, this run uses arkode",
+       " --run.steps=200 --run.integrator=arkode"},
   };
   for (const Bad& b : cases) {
     const fs::path p = c.dir / (std::string("ck_") + b.name);
     std::ofstream(p, std::ios::binary) << b.bytes;
     std::string err;
     const fs::path o = c.dir / (std::string("out_") + b.name);
-    EXPECT_EQ(
-        run_dem2d(c, "--run.output=" + o.string() + b.args + " --restart " + p.string(),
-                  &err),
-        2)
+    EXPECT_EQ(run_dem2d(c, "--run.output=" + o.string() + b.args + " --restart " + p.string(), &err), 2)
         << b.name;
     EXPECT_NE(err.find(b.expected), std::string::npos) << b.name << ": " << err;
     EXPECT_FALSE(fs::exists(o)) << b.name << " wrote output";
@@ -204,9 +204,6 @@ TEST(Checkpoint, BadCheckpointsAreRefusedWithExitTwo) {
   EXPECT_NE(err.find("another scene"), std::string::npos) << err;
   EXPECT_NE(run_dem2d(c, out(c, "out_missing") + " --restart " + (c.dir / "nope").string(), &err), 0);
   EXPECT_NE(err.find("cannot open the checkpoint"), std::string::npos) << err;
-  // Checkpoints under ARKODE are refused up front.
-  EXPECT_EQ(run_dem2d(c, out(c, "out_ark") + " --run.integrator=arkode --run.checkpoint_every=10", &err), 2);
-  EXPECT_NE(err.find("run.checkpoint_every"), std::string::npos) << err;
 }
 
 TEST(Checkpoint, PayloadRoundTripsExactly) {
@@ -225,6 +222,196 @@ TEST(Checkpoint, PayloadRoundTripsExactly) {
   EXPECT_EQ(r.doubles(), (std::vector<double>{1e-310, 3.0, -2.5}));
   EXPECT_NO_THROW(r.finish());
   EXPECT_THROW(r.u64(), dem2d::InputError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// ARKODE (tests/ARKODE_RESTART.md). The checkpoint holds y (positions, velocities, shear
+// displacements, ledger quadratures), t, the contact list, total0 and the step ARKODE planned next;
+// restart re-creates the ERKStep memory at (t, y) with the same options.
+
+std::vector<std::vector<double>> numbers(const fs::path& csv) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(slurp(csv));
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) row.push_back(cell.empty() ? 0.0 : std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Largest |a - b| / (rel |a| + abs) over every number of two CSV files of the same shape (<= 1: agree).
+double csv_mismatch(const fs::path& a, const fs::path& b, double rel, double abs) {
+  const auto x = numbers(a);
+  const auto y = numbers(b);
+  EXPECT_EQ(x.size(), y.size());
+  EXPECT_FALSE(x.empty());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    EXPECT_EQ(x[i].size(), y[i].size());
+    for (std::size_t j = 0; j < std::min(x[i].size(), y[i].size()); ++j)
+      worst = std::max(worst, std::abs(x[i][j] - y[i][j]) / (rel * std::abs(x[i][j]) + abs));
+  }
+  return worst;
+}
+
+// 2N steps straight, and N steps + restart + N more, under the given arkode options.
+void arkode_restart(const Case& c, const std::string& options, int n) {
+  const std::string ark = " --run.integrator=arkode " + options;
+  ASSERT_EQ(run_dem2d(c, out(c, "full") + ark + " --run.steps=" + std::to_string(2 * n)), 0);
+  ASSERT_EQ(run_dem2d(c, out(c, "half") + ark + " --run.steps=" + std::to_string(n) +
+                             " --run.checkpoint_every=" + std::to_string(n)),
+            0);
+  ASSERT_TRUE(fs::exists(c.dir / "half" / "checkpoint"));
+  dem2d::CheckpointKind kind = dem2d::CheckpointKind::central_difference;
+  dem2d::read_checkpoint_file((c.dir / "half" / "checkpoint").string(), &kind);
+  EXPECT_EQ(kind, dem2d::CheckpointKind::arkode);
+  std::string err;
+  ASSERT_EQ(run_dem2d(c,
+                      out(c, "half") + ark + " --run.steps=" + std::to_string(2 * n) + " --restart " +
+                          (c.dir / "half" / "checkpoint").string(),
+                      &err),
+            0)
+      << err;
+}
+
+TEST(ArkodeCheckpoint, FixedStepRestartIsBitForBit) {
+  // Fixed steps of dt: ARKODE's step sequence is a function of (t, y) alone, so the re-created
+  // memory takes the same steps. Measured: bit for bit (the 1e-12 check is the brief's bound).
+  const Case c = make_case("ark_fixed");
+  arkode_restart(c, "--arkode.table=classic-rk4", 300);
+  EXPECT_LE(csv_mismatch(c.dir / "full" / "state.csv", c.dir / "half" / "state.csv", 1e-12, 1e-300), 1.0);
+  EXPECT_EQ(slurp(c.dir / "full" / "state.csv"), slurp(c.dir / "half" / "state.csv"));
+  EXPECT_EQ(slurp(c.dir / "full" / "history.csv"), slurp(c.dir / "half" / "history.csv"));
+}
+
+TEST(ArkodeCheckpoint, FixedStepRestartWithEventsIsBitForBit) {
+  // Roots are re-initialised at the restart time; the g values there are those the uninterrupted
+  // run had at the end of the same step, so the root stops and retakes repeat.
+  const Case c = make_case("ark_events");
+  arkode_restart(c, "--arkode.table=classic-rk4 --arkode.events=true", 300);
+  EXPECT_LE(csv_mismatch(c.dir / "full" / "state.csv", c.dir / "half" / "state.csv", 1e-12, 1e-300), 1.0);
+  EXPECT_EQ(slurp(c.dir / "full" / "state.csv"), slurp(c.dir / "half" / "state.csv"));
+  EXPECT_EQ(slurp(c.dir / "full" / "history.csv"), slurp(c.dir / "half" / "history.csv"));
+}
+
+TEST(ArkodeCheckpoint, AdaptiveRestartAgreesWithinTheTolerance) {
+  // Adaptive: the first step after the restart is the one ARKODE had planned (ERKStepSetInitStep),
+  // but the error controller's history (previous error estimates) and its first-step growth limit
+  // are not those of the uninterrupted run, so the step sequence differs after the restart. Both
+  // runs satisfy the same local tolerance rtol |y| + atol; over this run the final states agree to
+  // far better than 100 (rtol |y| + atol) (measured: ~7e-6 relative at worst, rtol = 1e-6).
+  const double rtol = 1e-6;
+  const double atol = 1e-9;
+  const Case c = make_case("ark_adaptive");
+  std::ostringstream options;
+  options << "--arkode.table=ARKODE_DORMAND_PRINCE_7_4_5 --arkode.adaptive=true --arkode.rtol=" << rtol
+          << " --arkode.atol=" << atol;
+  arkode_restart(c, options.str(), 300);
+  EXPECT_LE(csv_mismatch(c.dir / "full" / "state.csv", c.dir / "half" / "state.csv", 100 * rtol, 100 * atol),
+            1.0);
+  // The history rows up to the checkpoint are the uninterrupted run's, bit for bit.
+  const std::string full = slurp(c.dir / "full" / "history.csv");
+  const std::string half = slurp(c.dir / "half" / "history.csv");
+  const std::string upto = "\n300,";
+  ASSERT_NE(full.find(upto), std::string::npos);
+  EXPECT_EQ(full.substr(0, full.find(upto)), half.substr(0, half.find(upto)));
+}
+
+TEST(ArkodeCheckpoint, BadArkodeCheckpointsAreRefusedWithExitTwo) {
+  const Case c = make_case("ark_bad");
+  const std::string ark = " --run.integrator=arkode --arkode.table=classic-rk4";
+  ASSERT_EQ(run_dem2d(c, out(c, "src") + ark + " --run.checkpoint_every=50"), 0);
+  const std::string good = slurp(c.dir / "src" / "checkpoint");
+  ASSERT_GT(good.size(), 100u);
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x10);
+  std::string kind = good;
+  kind[12] = 7;
+  struct Bad {
+    const char* name;
+    std::string bytes;
+    const char* expected;
+    std::string args;
+  };
+  const std::vector<Bad> cases = {
+      {"truncated", good.substr(0, good.size() - 9), "is truncated", ark + " --run.steps=200"},
+      {"corrupted", flipped, "checksum does not match", ark + " --run.steps=200"},
+      {"kind", kind, "unknown stepper kind 7", ark + " --run.steps=200"},
+      {"under_cd", good, "was written under run.integrator = arkode, this run uses central-difference",
+       " --run.steps=200"},
+      {"other_table", good, "other arkode options",
+       " --run.integrator=arkode --arkode.table=ssprk3 --run.steps=200"},
+      {"other_dt", good, "was written with dt", ark + " --run.steps=200 --run.dt=1e-6"},
+      {"done", good, "nothing to continue", ark + " --run.steps=100"},
+  };
+  for (const Bad& b : cases) {
+    const fs::path p = c.dir / (std::string("ck_") + b.name);
+    std::ofstream(p, std::ios::binary) << b.bytes;
+    std::string err;
+    const fs::path o = c.dir / (std::string("out_") + b.name);
+    EXPECT_EQ(run_dem2d(c, "--run.output=" + o.string() + b.args + " --restart " + p.string(), &err), 2)
+        << b.name;
+    EXPECT_NE(err.find(b.expected), std::string::npos) << b.name << ": " << err;
+    EXPECT_FALSE(fs::exists(o)) << b.name << " wrote output";
+  }
+}
+
+TEST(ArkodeCheckpoint, PayloadRoundTripsExactly) {
+  dem2d::RunCheckpoint c;
+  c.kind = dem2d::CheckpointKind::arkode;
+  c.scene_fingerprint = 77;
+  c.row0.step = 0;
+  c.row0.kinetic_j = 0.1;
+  dem2d::ArkodeCheckpoint& a = c.arkode;
+  a.step = 12;
+  a.t_s = 0.3;
+  a.dt_s = 0.025;
+  a.body_count = 1;
+  a.y = {1, 2, 3, 4, 5, 6, 1e-310, 7, 8, 9};
+  a.slots.resize(1);
+  a.slots[0].key.body_b = dem2d::kWallBody;
+  a.slots[0].effective_mass_kg = 0.7;
+  a.skin_m = 0.01;
+  a.build_count = 3;
+  a.reference_position = {0.1, 0.2, 0.3};
+  a.total0_j = -1.5;
+  a.h_last_s = 1e-5;
+  a.h_next_s = 2e-5;
+  a.counters.steps = 40;
+  a.counters.force_evaluations = 99;
+  a.row.step = 12;
+  a.row.energy_error_j = 1e-9;
+  a.table = "ARKODE_DORMAND_PRINCE_7_4_5";
+  a.adaptive = 1;
+  a.rtol = 1e-6;
+  a.atol = 1e-9;
+  const std::string path = (fs::temp_directory_path() / "dem2d_ckpt_ark_roundtrip").string();
+  dem2d::write_checkpoint_file(path, dem2d::encode_checkpoint(c), c.kind);
+  dem2d::CheckpointKind kind = dem2d::CheckpointKind::central_difference;
+  const std::string payload = dem2d::read_checkpoint_file(path, &kind);
+  ASSERT_EQ(kind, dem2d::CheckpointKind::arkode);
+  const dem2d::RunCheckpoint d = dem2d::decode_checkpoint(payload, path, kind);
+  EXPECT_EQ(d.scene_fingerprint, 77u);
+  EXPECT_EQ(d.row0.kinetic_j, 0.1);
+  EXPECT_EQ(d.step(), 12u);
+  EXPECT_EQ(d.arkode.t_s, 0.3);
+  EXPECT_EQ(d.arkode.y, a.y);
+  ASSERT_EQ(d.arkode.slots.size(), 1u);
+  EXPECT_TRUE(d.arkode.slots[0].key.is_wall());
+  EXPECT_EQ(d.arkode.slots[0].effective_mass_kg, 0.7);
+  EXPECT_EQ(d.arkode.reference_position, a.reference_position);
+  EXPECT_EQ(d.arkode.build_count, 3u);
+  EXPECT_EQ(d.arkode.h_next_s, 2e-5);
+  EXPECT_EQ(d.arkode.counters.steps, 40);
+  EXPECT_EQ(d.arkode.counters.force_evaluations, 99);
+  EXPECT_EQ(d.arkode.row.energy_error_j, 1e-9);
+  EXPECT_EQ(d.arkode.table, a.table);
+  EXPECT_EQ(d.arkode.rtol, 1e-6);
 }
 
 }  // namespace

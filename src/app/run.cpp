@@ -108,11 +108,77 @@ std::string blow_up_body(const Scene& scene, const BodyStateArray& s, std::uint3
 
 }  // namespace
 
+namespace {
+
+void encode_arkode(CheckpointWriter& w, const ArkodeCheckpoint& a) {
+  w.u64(a.step);
+  w.f64(a.t_s);
+  w.f64(a.dt_s);
+  w.u64(a.body_count);
+  w.doubles(a.y);
+  w.slots(a.slots);
+  w.f64(a.skin_m);
+  w.u64(a.build_count);
+  w.doubles(a.reference_position);
+  w.f64(a.total0_j);
+  w.f64(a.h_last_s);
+  w.f64(a.h_next_s);
+  w.f64(a.pending_stop_s);
+  w.u64(a.retakes);
+  const ArkodeCounters& k = a.counters;
+  for (long v : {k.steps, k.attempts, k.rhs_evaluations, k.error_test_failures, k.root_stops, k.root_retakes,
+                 k.resizes, k.projections, k.force_evaluations})
+    w.u64(static_cast<std::uint64_t>(v));
+  w.row(a.row);
+  w.text(a.table);
+  w.u64(a.adaptive);
+  w.u64(a.events);
+  w.f64(a.rtol);
+  w.f64(a.atol);
+  w.f64(a.max_step_s);
+}
+
+ArkodeCheckpoint decode_arkode(CheckpointReader& r) {
+  ArkodeCheckpoint a;
+  a.step = r.u64();
+  a.t_s = r.f64();
+  a.dt_s = r.f64();
+  a.body_count = r.u64();
+  a.y = r.doubles();
+  a.slots = r.slots();
+  a.skin_m = r.f64();
+  a.build_count = r.u64();
+  a.reference_position = r.doubles();
+  a.total0_j = r.f64();
+  a.h_last_s = r.f64();
+  a.h_next_s = r.f64();
+  a.pending_stop_s = r.f64();
+  a.retakes = r.u64();
+  ArkodeCounters& k = a.counters;
+  for (long* v : {&k.steps, &k.attempts, &k.rhs_evaluations, &k.error_test_failures, &k.root_stops,
+                  &k.root_retakes, &k.resizes, &k.projections, &k.force_evaluations})
+    *v = static_cast<long>(r.u64());
+  a.row = r.row();
+  a.table = r.text();
+  a.adaptive = r.u64();
+  a.events = r.u64();
+  a.rtol = r.f64();
+  a.atol = r.f64();
+  a.max_step_s = r.f64();
+  return a;
+}
+
+}  // namespace
+
 std::string encode_checkpoint(const RunCheckpoint& c) {
   CheckpointWriter w;
   const CentralDifferenceCheckpoint& s = c.stepper;
   w.u64(c.scene_fingerprint);
   w.row(c.row0);
+  if (c.kind == CheckpointKind::arkode) {
+    encode_arkode(w, c.arkode);
+    return w.payload();
+  }
   w.u64(s.step);
   w.u64(s.evaluations);
   w.f64(s.dt_s);
@@ -134,12 +200,18 @@ std::string encode_checkpoint(const RunCheckpoint& c) {
   return w.payload();
 }
 
-RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& name) {
+RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& name, CheckpointKind kind) {
   CheckpointReader r(payload, name);
   RunCheckpoint c;
+  c.kind = kind;
   CentralDifferenceCheckpoint& s = c.stepper;
   c.scene_fingerprint = r.u64();
   c.row0 = r.row();
+  if (kind == CheckpointKind::arkode) {
+    c.arkode = decode_arkode(r);
+    r.finish();
+    return c;
+  }
   s.step = r.u64();
   s.evaluations = r.u64();
   s.dt_s = r.f64();
@@ -163,23 +235,28 @@ RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& n
 }
 
 RunCheckpoint load_checkpoint(const std::string& path, const PreparedRun& run) {
-  RunCheckpoint c = decode_checkpoint(read_checkpoint_file(path), path);
+  CheckpointKind kind = CheckpointKind::central_difference;
+  const std::string payload = read_checkpoint_file(path, &kind);
+  RunCheckpoint c = decode_checkpoint(payload, path, kind);
+  const bool ark = kind == CheckpointKind::arkode;
   if (c.scene_fingerprint != scene_fingerprint(run.scene))
     throw InputError("checkpoint '" + path +
                      "' was written for another scene (bodies, masses or shapes differ from " +
                      "this config's bodies file)");
-  if (c.stepper.dt_s != run.dt_s) {
+  const double dt = ark ? c.arkode.dt_s : c.stepper.dt_s;
+  if (dt != run.dt_s) {
     std::ostringstream m;
     m.precision(17);
-    m << "checkpoint '" << path << "' was written with dt = " << c.stepper.dt_s
-      << " s, this run has dt = " << run.dt_s << " s: give the same run.dt (or run.dt_factor)";
+    m << "checkpoint '" << path << "' was written with dt = " << dt << " s, this run has dt = " << run.dt_s
+      << " s: give the same run.dt (or run.dt_factor)";
     throw InputError(m.str());
   }
-  if (c.stepper.state.body_count != run.scene.bodies.size() ||
-      c.stepper.state.data.size() != 6 * run.scene.bodies.size())
+  const std::size_t n = run.scene.bodies.size();
+  if (ark ? c.arkode.body_count != n || c.arkode.y.size() < 6 * n + 3
+          : c.stepper.state.body_count != n || c.stepper.state.data.size() != 6 * n)
     throw InputError("checkpoint '" + path + "' is corrupted: its body state does not fit the scene");
-  if (c.stepper.step >= run.steps)
-    throw InputError("checkpoint '" + path + "' is at step " + std::to_string(c.stepper.step) +
+  if (c.step() >= run.steps)
+    throw InputError("checkpoint '" + path + "' is at step " + std::to_string(c.step()) +
                      ", not before run.steps = " + std::to_string(run.steps) + ": nothing to continue");
   return c;
 }
@@ -354,10 +431,17 @@ LedgerRow integrate_run(const RunConfig& config, const PreparedRun& run, const s
   const fs::path dir(out_dir);
   std::unique_ptr<Stepper> stepper = make_stepper(run.scene, run.initial, stepper_choice(config, run.dt_s));
   auto* central = dynamic_cast<CentralDifference*>(stepper.get());
+  auto* arkode = dynamic_cast<ArkodeStepper*>(stepper.get());
   if (restart) {
-    if (!central) throw InputError("--restart is supported under run.integrator = central-difference only");
+    const bool ark = restart->kind == CheckpointKind::arkode;
+    if (ark ? !arkode : !central)
+      throw InputError("checkpoint '" + restart_path + "' was written under run.integrator = " +
+                       checkpoint_kind_name(restart->kind) + ", this run uses " + config.integrator);
     try {
-      central->restore(restart->stepper);
+      if (ark)
+        arkode->restore(restart->arkode);
+      else
+        central->restore(restart->stepper);
     } catch (const std::invalid_argument& e) {
       throw InputError("checkpoint '" + restart_path + "' does not fit this run: " + e.what());
     }
@@ -399,12 +483,17 @@ LedgerRow integrate_run(const RunConfig& config, const PreparedRun& run, const s
     }
   }
   auto write_checkpoint = [&](const std::string& name) {
-    if (!central) return;
+    if (!central && !arkode) return;
     RunCheckpoint c;
     c.scene_fingerprint = scene_fingerprint(run.scene);
     c.row0 = row0;
-    c.stepper = central->checkpoint();
-    write_checkpoint_file((dir / name).string(), encode_checkpoint(c));
+    if (central) {
+      c.stepper = central->checkpoint();
+    } else {
+      c.kind = CheckpointKind::arkode;
+      c.arkode = arkode->checkpoint();
+    }
+    write_checkpoint_file((dir / name).string(), encode_checkpoint(c), c.kind);
   };
   auto write_final = [&]() {
     const BodyStateArray s = stepper->synchronized_state();
@@ -460,14 +549,22 @@ int run_program(int argc, const char* const* argv) {
       return 0;
     }
     if (config.mode == "generate") return run_generate_mode(config);
-    if (!restart_path.empty() && config.integrator == "arkode")
-      throw InputError(
-          "--restart is not supported under run.integrator = arkode yet (central-difference only)");
     if (!restart_path.empty() && config.mode != "compute")
       throw InputError("--restart needs run.mode = compute");
     PreparedRun run = prepare_compute_run(config);
     RunCheckpoint restart;
-    if (!restart_path.empty()) restart = load_checkpoint(restart_path, run);
+    if (!restart_path.empty()) {
+      restart = load_checkpoint(restart_path, run);
+      const bool ark = restart.kind == CheckpointKind::arkode;
+      if (ark != (config.integrator == "arkode"))
+        throw InputError("checkpoint '" + restart_path + "' was written under run.integrator = " +
+                         checkpoint_kind_name(restart.kind) + ", this run uses " + config.integrator);
+      if (ark) {
+        const std::string why = arkode_checkpoint_mismatch(restart.arkode, run.scene.bodies.size(),
+                                                           stepper_choice(config, run.dt_s));
+        if (!why.empty()) throw InputError("checkpoint '" + restart_path + "' does not fit this run: " + why);
+      }
+    }
     // A restart continues in run.output, which normally holds the checkpoint: no overwrite needed.
     const bool overwrite = config.overwrite || !restart_path.empty();
     check_output_directory(config.output_dir, overwrite);
@@ -478,7 +575,7 @@ int run_program(int argc, const char* const* argv) {
               << " s (" << run.dt_s / run.critical.dt_s << " of critical), " << run.steps
               << " steps, integrator " << config.integrator << "\n";
     if (!restart_path.empty())
-      std::cout << "restarting from '" << restart_path << "' at step " << restart.stepper.step << "\n";
+      std::cout << "restarting from '" << restart_path << "' at step " << restart.step() << "\n";
     prepare_output_directory(config.output_dir, overwrite);
     try {
       const LedgerRow last = integrate_run(config, run, config.output_dir, {},

@@ -6,7 +6,9 @@
 #include <memory>
 #include <string>
 
+#include "arkode_stepper.hpp"
 #include "central_difference.hpp"
+#include "checkpoint.hpp"
 #include "config.hpp"
 #include "critical_time_step.hpp"
 #include "energy_ledger.hpp"
@@ -34,17 +36,21 @@ StepperChoice stepper_choice(const RunConfig& config, double dt_s);
 
 // What OUTPUT/checkpoint holds (run.checkpoint_every; io/checkpoint.hpp frames it): the scene's
 // fingerprint, the run's row at step 0 (for the energy turnover of run.max_energy_error), and the
-// central-difference stepper's whole carried state. Compute mode draws no random numbers, so there is
-// no generator state to keep. ARKODE runs are not checkpointed yet (validate() refuses
-// run.checkpoint_every and run_program refuses --restart under run.integrator = arkode).
+// stepper's whole carried state: CentralDifferenceCheckpoint (kind central_difference) or
+// ArkodeCheckpoint (kind arkode, what ARKODE needs to continue: tests/ARKODE_RESTART.md). Compute
+// mode draws no random numbers, so there is no generator state to keep.
 struct RunCheckpoint {
+  CheckpointKind kind = CheckpointKind::central_difference;
   std::uint64_t scene_fingerprint = 0;
   LedgerRow row0;
-  CentralDifferenceCheckpoint stepper;
+  CentralDifferenceCheckpoint stepper;  // kind central_difference
+  ArkodeCheckpoint arkode;              // kind arkode
+  std::uint64_t step() const { return kind == CheckpointKind::arkode ? arkode.step : stepper.step; }
 };
 
 std::string encode_checkpoint(const RunCheckpoint& c);
-RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& name);
+RunCheckpoint decode_checkpoint(const std::string& payload, const std::string& name,
+                                CheckpointKind kind = CheckpointKind::central_difference);
 // Reads, verifies (frame, checksum, scene, dt) and decodes; throws InputError.
 RunCheckpoint load_checkpoint(const std::string& path, const PreparedRun& run);
 
@@ -54,7 +60,7 @@ struct RunObserver {
 
 // Integrates a prepared run writing history.csv, state.csv and bodies.csv into out_dir (which must
 // exist), and checkpoint and vtk/ when asked. Returns the last row. Throws BlowUp after writing the
-// last state, bodies and (central difference) checkpoint_blowup.
+// last state, bodies and checkpoint_blowup.
 //
 // With restart (dem2d CONFIG --restart CHECKPOINT) the stepper continues from the checkpoint's step N
 // and history.csv is rewritten: its header and the rows with step <= N are kept from the history.csv

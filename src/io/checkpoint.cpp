@@ -91,6 +91,15 @@ void CheckpointWriter::row(const LedgerRow& r) {
   u64(r.max_overlap_body);
 }
 
+void CheckpointWriter::text(const std::string& s) {
+  u64(s.size());
+  raw(s.data(), s.size());
+}
+
+const char* checkpoint_kind_name(CheckpointKind kind) {
+  return kind == CheckpointKind::arkode ? "arkode" : "central-difference";
+}
+
 void CheckpointReader::raw(void* p, std::size_t n) {
   if (payload_.size() - pos_ < n)
     throw InputError("checkpoint '" + name_ + "' is corrupted: its payload ends early");
@@ -173,15 +182,21 @@ LedgerRow CheckpointReader::row() {
   return r;
 }
 
+std::string CheckpointReader::text() {
+  std::string s(count(1), '\0');
+  if (!s.empty()) raw(s.data(), s.size());
+  return s;
+}
+
 void CheckpointReader::finish() const {
   if (pos_ != payload_.size())
     throw InputError("checkpoint '" + name_ + "' is corrupted: it has trailing bytes");
 }
 
-void write_checkpoint_file(const std::string& path, const std::string& payload) {
+void write_checkpoint_file(const std::string& path, const std::string& payload, CheckpointKind kind) {
   std::string frame(kCheckpointMagic, 8);
   const std::uint32_t version = kCheckpointVersion;
-  const std::uint32_t zero = 0;
+  const auto zero = static_cast<std::uint32_t>(kind);
   const std::uint64_t size = payload.size();
   const std::uint64_t sum = fnv1a64(payload.data(), payload.size());
   frame.append(reinterpret_cast<const char*>(&version), 4);
@@ -194,7 +209,7 @@ void write_checkpoint_file(const std::string& path, const std::string& payload) 
   f.commit();
 }
 
-std::string read_checkpoint_file(const std::string& path) {
+std::string read_checkpoint_file(const std::string& path, CheckpointKind* kind) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot open the checkpoint '" + path + "'");
   std::stringstream s;
@@ -208,6 +223,8 @@ std::string read_checkpoint_file(const std::string& path) {
   std::uint32_t version = 0;
   std::uint64_t size = 0;
   std::memcpy(&version, text.data() + 8, 4);
+  std::uint32_t stepper = 0;
+  std::memcpy(&stepper, text.data() + 12, 4);
   std::memcpy(&size, text.data() + 16, 8);
   if (version != kCheckpointVersion)
     throw InputError(what + " has format version " + std::to_string(version) + "; this dem2d reads version " +
@@ -216,6 +233,10 @@ std::string read_checkpoint_file(const std::string& path) {
     throw InputError(what + " is truncated or padded: its header promises " + std::to_string(size) +
                      " payload bytes, the file holds " +
                      std::to_string(text.size() - kHeaderSize - kTrailerSize));
+  if (stepper > static_cast<std::uint32_t>(CheckpointKind::arkode))
+    throw InputError(what + " holds an unknown stepper kind " + std::to_string(stepper) +
+                     " (0 central difference, 1 ARKODE)");
+  if (kind) *kind = static_cast<CheckpointKind>(stepper);
   std::string payload = text.substr(kHeaderSize, static_cast<std::size_t>(size));
   std::uint64_t sum = 0;
   std::memcpy(&sum, text.data() + kHeaderSize + size, 8);

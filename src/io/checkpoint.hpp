@@ -4,7 +4,8 @@
 //   offset  size  field
 //   0       8     magic "DEM2DCKP"
 //   8       4     format version (kCheckpointVersion)
-//   12      4     zero
+//   12      4     stepper kind: 0 central difference, 1 ARKODE (CheckpointKind; files written
+//                 before ARKODE checkpoints existed hold 0 here, so they still read as central difference)
 //   16      8     payload size P (bytes)
 //   24      P     payload (what the run driver writes: run.hpp)
 //   24+P    8     FNV-1a 64 of the payload
@@ -28,6 +29,10 @@ namespace dem2d {
 inline constexpr std::uint32_t kCheckpointVersion = 1;
 inline constexpr char kCheckpointMagic[9] = "DEM2DCKP";
 
+// Which stepper's payload a checkpoint holds (header offset 12).
+enum class CheckpointKind : std::uint32_t { central_difference = 0, arkode = 1 };
+const char* checkpoint_kind_name(CheckpointKind kind);
+
 std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash = 1469598103934665603ull);
 
 // A hash of what a checkpoint must agree with: body count, each body's id, mass, inertia, fixed flag
@@ -42,6 +47,7 @@ class CheckpointWriter {
   void slots(const std::vector<ContactSlot>& v);
   void history(const std::vector<ContactHistory>& v);
   void row(const LedgerRow& r);
+  void text(const std::string& s);
   const std::string& payload() const { return payload_; }
 
  private:
@@ -59,6 +65,7 @@ class CheckpointReader {
   std::vector<ContactSlot> slots();
   std::vector<ContactHistory> history();
   LedgerRow row();
+  std::string text();
   void finish() const;  // throws unless every byte was read
 
  private:
@@ -69,7 +76,9 @@ class CheckpointReader {
   std::size_t pos_ = 0;
 };
 
-void write_checkpoint_file(const std::string& path, const std::string& payload);
-std::string read_checkpoint_file(const std::string& path);
+void write_checkpoint_file(const std::string& path, const std::string& payload,
+                           CheckpointKind kind = CheckpointKind::central_difference);
+// kind (if given) receives the header's stepper kind; an unknown kind is refused.
+std::string read_checkpoint_file(const std::string& path, CheckpointKind* kind = nullptr);
 
 }  // namespace dem2d

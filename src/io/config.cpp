@@ -31,7 +31,7 @@ const std::vector<ConfigKey>& config_keys() {
       {"run.skin", "0", "m", "contact-list skin; 0: a tenth of the smallest free primitive radius"},
       {"run.progress", "auto", "", "progress line: auto (in place on a terminal, periodic otherwise), on, off"},
       {"run.max_energy_error", "0", "", "stop (exit 3) when |energy_error| exceeds this fraction of the energy turnover; 0: off"},
-      {"run.checkpoint_every", "0", "steps", "write OUTPUT/checkpoint every this many steps (central difference); 0: off. Continue with --restart OUTPUT/checkpoint"},
+      {"run.checkpoint_every", "0", "steps", "write OUTPUT/checkpoint every this many steps (central difference or ARKODE); 0: off. Continue with --restart OUTPUT/checkpoint"},
       {"run.vtk_every", "0", "steps", "write ParaView files OUTPUT/vtk/step_NNNNNNNN.vtp and OUTPUT/vtk/run.pvd every this many steps; 0: off"},
       {"run.threads", "0", "", "OpenMP threads; 0: all cores"},
       {"domain.xmin", "0", "m", "left wall"},
@@ -359,9 +359,6 @@ void validate(const RunConfig& c) {
   if (c.output_dir.empty()) refuse("run.output", "''", "a directory path");
   if (c.skin_m < 0.0) refuse("run.skin", c.skin_m, "skin >= 0 m");
   if (c.progress != "auto" && c.progress != "on" && c.progress != "off") refuse("run.progress", c.progress, "auto, on or off");
-  if (c.checkpoint_every > 0 && c.integrator == "arkode")
-    refuse("run.checkpoint_every", c.checkpoint_every,
-           "0 under run.integrator = arkode (checkpoints and --restart are central-difference only for now)");
   if (c.max_energy_error < 0.0) refuse("run.max_energy_error", c.max_energy_error, ">= 0 (0: off)");
   if (!(c.domain.xmin_m < c.domain.xmax_m))
     throw InputError("domain.xmin = " + std::to_string(c.domain.xmin_m) + " must be below domain.xmax = " + std::to_string(c.domain.xmax_m));
