@@ -5,7 +5,8 @@
 
 namespace dem2d {
 
-std::unique_ptr<Stepper> make_stepper(const Scene& scene, const BodyStateArray& initial, const StepperChoice& c) {
+std::unique_ptr<Stepper> make_stepper(const Scene& scene, const BodyStateArray& initial,
+                                      const StepperChoice& c) {
   if (c.integrator == "central-difference") {
     CentralDifferenceSettings s;
     s.dt_s = c.dt_s;

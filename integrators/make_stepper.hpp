@@ -27,7 +27,8 @@ struct StepperChoice {
   const void* load_context = nullptr;
 };
 
-std::unique_ptr<Stepper> make_stepper(const Scene& scene, const BodyStateArray& initial, const StepperChoice& choice);
+std::unique_ptr<Stepper> make_stepper(const Scene& scene, const BodyStateArray& initial,
+                                      const StepperChoice& choice);
 
 // Names accepted by arkode.table, for --help and error messages.
 std::vector<std::string> arkode_table_names();

@@ -12,10 +12,10 @@
 namespace dem2d {
 
 struct Body {
-  std::int64_t user_id = 0;     // the id of the bodies file
-  std::vector<Shape> shapes;    // body frame
-  double mass_kg = 0.0;         // per m thickness
-  double inertia_kg_m2 = 0.0;   // about the centroid, per m thickness
+  std::int64_t user_id = 0;    // the id of the bodies file
+  std::vector<Shape> shapes;   // body frame
+  double mass_kg = 0.0;        // per m thickness
+  double inertia_kg_m2 = 0.0;  // about the centroid, per m thickness
   double area_m2 = 0.0;
   double bounding_radius_m = 0.0;
   bool fixed = false;

@@ -115,10 +115,11 @@ inline TangentialForce tangential_force_rate(const ContactCoefficients& c, doubl
     f.total_n = std::copysign(cap, trial);
     f.spring_n = f.total_n;
     f.damping_n = 0.0;
-    f.shear_rate_m_s = c.shear_stiffness_n_m > 0.0
-                           ? -std::copysign(1.0, trial) * c.friction_coefficient * normal_spring_rate_n_s / c.shear_stiffness_n_m
-                           : 0.0;
-    f.slip_power_w = -f.total_n * tangential_velocity_m_s - c.shear_stiffness_n_m * shear_m * f.shear_rate_m_s;
+    f.shear_rate_m_s = c.shear_stiffness_n_m > 0.0 ? -std::copysign(1.0, trial) * c.friction_coefficient *
+                                                         normal_spring_rate_n_s / c.shear_stiffness_n_m
+                                                   : 0.0;
+    f.slip_power_w =
+        -f.total_n * tangential_velocity_m_s - c.shear_stiffness_n_m * shear_m * f.shear_rate_m_s;
   }
   return f;
 }

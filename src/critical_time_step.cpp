@@ -1,9 +1,8 @@
 #include "critical_time_step.hpp"
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Dense>
 
 #include "contact_law.hpp"
 

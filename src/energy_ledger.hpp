@@ -43,13 +43,13 @@ struct LedgerRow {
   double slip_j = 0.0;
   double external_work_j = 0.0;
   double energy_error_j = 0.0;
-  double unbalanced_force_n = 0.0;      // mean over free bodies of |resultant incl. gravity|
+  double unbalanced_force_n = 0.0;  // mean over free bodies of |resultant incl. gravity|
   double max_unbalanced_force_n = 0.0;
   double mean_speed_m_s = 0.0;
   double max_speed_m_s = 0.0;
   double max_overlap_ratio = 0.0;
   std::size_t contacts = 0;
-  std::uint32_t max_overlap_body = 0;   // internal index, for messages
+  std::uint32_t max_overlap_body = 0;  // internal index, for messages
 
   double total_j() const { return kinetic_j + potential_j + spring_j + damping_j + slip_j - external_work_j; }
 };

@@ -39,23 +39,23 @@ inline constexpr double kNoContact = -std::numeric_limits<double>::infinity();
 // (counter-clockwise, convex) owned by the caller.
 struct PlacedShape {
   ShapeKind kind = ShapeKind::circle;
-  Vec2 p0;                        // m
-  Vec2 p1;                        // m (segment)
-  double radius_m = 0.0;          // m
+  Vec2 p0;                         // m
+  Vec2 p1;                         // m (segment)
+  double radius_m = 0.0;           // m
   const Vec2* vertices = nullptr;  // polygon
   int vertex_count = 0;
 };
 
 struct ContactPoint {
-  Vec2 point;                 // m, world
-  Vec2 normal;                // unit, A -> B
+  Vec2 point;   // m, world
+  Vec2 normal;  // unit, A -> B
   double overlap_m = kNoContact;
 };
 
 // Axis-aligned wall: the solid lies where dot(x - point, inward_normal) < 0.
 struct Wall {
-  Vec2 point;           // m, a point on the wall plane
-  Vec2 inward_normal;   // unit, from the wall into the domain
+  Vec2 point;          // m, a point on the wall plane
+  Vec2 inward_normal;  // unit, from the wall into the domain
 };
 
 int contact_slot_count(const PlacedShape& a, const PlacedShape& b);

@@ -23,7 +23,8 @@ void Scene::finalize() {
       ref.bounding_radius_m = bounding_radius_about_origin(shape);
       primitives.push_back(ref);
       shape_vertex_offset.push_back(total_polygon_vertices);
-      if (shape.kind == ShapeKind::polygon) total_polygon_vertices += static_cast<std::uint32_t>(shape.vertices.size());
+      if (shape.kind == ShapeKind::polygon)
+        total_polygon_vertices += static_cast<std::uint32_t>(shape.vertices.size());
     }
   }
   body_first_primitive[bodies.size()] = static_cast<std::uint32_t>(primitives.size());
@@ -43,7 +44,8 @@ Body make_body(std::vector<Shape> world_shapes, double density_kg_m3, Vec2& cent
   body.inertia_kg_m2 = mp.inertia_kg_m2;
   body.area_m2 = mp.area_m2;
   // A lone circle's centroid is its centre, exactly (the body-frame offset must be 0, not 1e-16).
-  centroid_m = world_shapes.size() == 1 && world_shapes[0].kind == ShapeKind::circle ? world_shapes[0].p0 : mp.centroid_m;
+  centroid_m = world_shapes.size() == 1 && world_shapes[0].kind == ShapeKind::circle ? world_shapes[0].p0
+                                                                                     : mp.centroid_m;
   for (Shape& s : world_shapes) {
     s.p0 -= centroid_m;
     s.p1 -= centroid_m;
@@ -51,7 +53,8 @@ Body make_body(std::vector<Shape> world_shapes, double density_kg_m3, Vec2& cent
   }
   body.shapes = std::move(world_shapes);
   body.bounding_radius_m = 0.0;
-  for (const Shape& s : body.shapes) body.bounding_radius_m = std::max(body.bounding_radius_m, bounding_radius_about_origin(s));
+  for (const Shape& s : body.shapes)
+    body.bounding_radius_m = std::max(body.bounding_radius_m, bounding_radius_about_origin(s));
   return body;
 }
 

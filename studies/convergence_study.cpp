@@ -294,7 +294,7 @@ int run_convergence(const StudyOptions& options) {
     build(job.p, local);
     for (int l = 0; l < levels; ++l) {
       // Runs that never return (the ARKODE adapter's event retake loop does not terminate on these
-      // diverging solutions; see STUDIES.md): recorded as failures instead of run.
+      // diverging solutions; see the README, "Studies"): recorded as failures instead of run.
       const std::string key = problem_name(job.p) + "/" + cases[job.integrator].label;
       const char* extra = std::getenv("DEM2D_STUDY_SKIP");
       if (cases[job.integrator].label == "forward-euler+events" ||

@@ -4,7 +4,8 @@
 //   2. two equal discs in contact, frictionless (ks = 0): the relative mode omega = sqrt(2 kn / m);
 //   3. a chain of N equal discs between two walls, each link kn, frictionless: the fixed-fixed chain has
 //      omega_k = 2 sqrt(kn/m) sin(k pi / (2 (N + 1))), so omega_max = 2 sqrt(kn/m) sin(N pi / (2 (N+1))).
-//   4. two equal discs with ks: the tangential-rotational mode sqrt(ks (2/m + 2 r_c^2 / I)), r_c the lever arm
+//   4. two equal discs with ks: the tangential-rotational mode sqrt(ks (2/m + 2 r_c^2 / I)), r_c the lever
+//   arm
 //      of the contact point (sqrt(6 ks / m) when r_c = r).
 // Lanczos on these small matrices is exact to round-off; tolerance 1e-8 relative.
 #include <gtest/gtest.h>

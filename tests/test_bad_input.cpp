@@ -48,8 +48,8 @@ Outcome run_case(const BadCase& c) {
   std::ofstream(dir / "run.ini") << config << c.config_extra;
   std::ofstream(dir / "bodies.csv") << (c.bodies.empty() ? kGoodBodies : c.bodies);
   const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " " + c.args +
-                          " > /dev/null 2> " + err.string();
+  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " " +
+                          c.args + " > /dev/null 2> " + err.string();
   const int status = std::system(cmd.c_str());
   Outcome o;
   o.exit_code = WEXITSTATUS(status);
@@ -69,7 +69,8 @@ std::vector<BadCase> cases() {
       {"unknown_override", "", "", "--run.stpes=5", "did you mean 'run.steps'"},
       {"not_a_number", "[material]\ndensity = heavy\n", "", "", "material.density = 'heavy'"},
       {"friction_90", "[material]\nfriction_angle = 90\n", "", "", "material.friction_angle = 90"},
-      {"negative_ratio", "[material]\nnormal_damping_ratio = -0.1\n", "", "", "material.normal_damping_ratio"},
+      {"negative_ratio", "[material]\nnormal_damping_ratio = -0.1\n", "", "",
+       "material.normal_damping_ratio"},
       {"zero_density", "[material]\ndensity = 0\n", "", "", "material.density = 0"},
       {"negative_stiffness", "[material]\nnormal_stiffness = -5\n", "", "", "material.normal_stiffness = -5"},
       {"domain_x", "[domain]\nxmin = 2\nxmax = 1\n", "", "", "domain.xmin"},
@@ -80,10 +81,13 @@ std::vector<BadCase> cases() {
       {"missing_bodies", "", "", "--bodies.file=/nonexistent/b.csv", "cannot be opened"},
       {"both_dampings", "[material]\nnormal_damping = 1\nnormal_damping_ratio = 0.1\n", "", "", "both given"},
       {"column_count", "", kHeader + "1,circle,0.3,0.5,,,0.1\n", "", ":2: has 7 columns"},
-      {"non_number_cell", "", kHeader + "1,circle,0.3,abc,,,0.1,,,,,,,,\n", "", ":2, column 'y': 'abc' is not a number"},
-      {"nan_cell", "", kHeader + "1,circle,0.3,0.5,,,nan,,,,,,,,\n", "", "column 'radius': 'nan' is not finite"},
+      {"non_number_cell", "", kHeader + "1,circle,0.3,abc,,,0.1,,,,,,,,\n", "",
+       ":2, column 'y': 'abc' is not a number"},
+      {"nan_cell", "", kHeader + "1,circle,0.3,0.5,,,nan,,,,,,,,\n", "",
+       "column 'radius': 'nan' is not finite"},
       {"unknown_shape", "", kHeader + "1,blob,0.3,0.5,,,0.1,,,,,,,,\n", "", "unknown shape 'blob'"},
-      {"polygon_two", "", kHeader + "1,polygon,0.3,0.5,,,,,,,,,,,\n1,polygon,0.4,0.5,,,,,,,,,,,\n", "", "at least 3"},
+      {"polygon_two", "", kHeader + "1,polygon,0.3,0.5,,,,,,,,,,,\n1,polygon,0.4,0.5,,,,,,,,,,,\n", "",
+       "at least 3"},
       {"polygon_self_intersecting", "",
        kHeader + "1,polygon,0.3,0.3,,,,,,,,,,,\n1,polygon,0.5,0.5,,,,,,,,,,,\n1,polygon,0.5,0.3,,,,,,,,,,,\n"
                  "1,polygon,0.3,0.5,,,,,,,,,,,\n",
@@ -92,7 +96,8 @@ std::vector<BadCase> cases() {
       {"deep_overlap", "", kHeader + "1,circle,0.5,0.5,,,0.1,,,,,,,,\n2,circle,0.52,0.5,,,0.1,,,,,,,,\n", "",
        "start overlapped"},
       {"bad_fixed", "", kHeader + "1,circle,0.5,0.5,,,0.1,,,,,2,,,\n", "", "column 'fixed': must be 0 or 1"},
-      {"bad_header", "", "body,shape,x,y,colour\n1,circle,0.5,0.5,red\n", "", "column 'colour': unknown column"},
+      {"bad_header", "", "body,shape,x,y,colour\n1,circle,0.5,0.5,red\n", "",
+       "column 'colour': unknown column"},
   };
 }
 
@@ -116,8 +121,9 @@ TEST(BadInput, GoodInputRunsAndExistingOutputIsNotClobbered) {
                           " --run.output=" + (dir / "first").string() + " > /dev/null 2>&1";
   ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
   EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
-  const std::string again = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " --run.output=" +
-                            (dir / "first").string() + " --run.overwrite=true > /dev/null 2>&1";
+  const std::string again = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() +
+                            " --run.output=" + (dir / "first").string() +
+                            " --run.overwrite=true > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(again.c_str())), 0);
 }
 

@@ -52,10 +52,11 @@ TEST(EnergyLedger, SettlingPackingClosesWithinOneThousandthOfDissipation) {
   ASSERT_GT(r.slip_j, 0.0);
   ASSERT_GT(r.damping_j, 0.0);
   ASSERT_GT(r.contacts, 300u);  // a settled bed
-  std::printf("settling: energy_error %g J, dissipated %g J, ratio %g\n", r.energy_error_j, dissipated, r.energy_error_j / dissipated);
+  std::printf("settling: energy_error %g J, dissipated %g J, ratio %g\n", r.energy_error_j, dissipated,
+              r.energy_error_j / dissipated);
   EXPECT_LE(std::abs(r.energy_error_j), 1e-3 * dissipated)
-      << "energy_error " << r.energy_error_j << " J, dissipated " << dissipated << " J (damping " << r.damping_j
-      << ", slip " << r.slip_j << ")";
+      << "energy_error " << r.energy_error_j << " J, dissipated " << dissipated << " J (damping "
+      << r.damping_j << ", slip " << r.slip_j << ")";
 }
 
 // 2a. Persistent contacts: a compressed square lattice whose contacts never open. For a linear
@@ -104,7 +105,8 @@ TEST(EnergyLedger, UndampedLatticeEnergyErrorIsBounded) {
   double kinetic0 = 0.0;
   const double err = lattice_max_error(0.1, kinetic0);
   const double err_half = lattice_max_error(0.05, kinetic0);
-  std::printf("lattice: max |error| %g J at 0.1 dt_crit, %g J at 0.05; initial kinetic %g J\n", err, err_half, kinetic0);
+  std::printf("lattice: max |error| %g J at 0.1 dt_crit, %g J at 0.05; initial kinetic %g J\n", err, err_half,
+              kinetic0);
   const double omega_dt = 2.0 * 0.1;  // dt = 0.1 of a step whose omega dt is at most 2
   EXPECT_LE(err, 0.25 * omega_dt * omega_dt * kinetic0);
   EXPECT_LE(err_half, 0.25 * omega_dt * omega_dt * kinetic0);

@@ -1,8 +1,9 @@
 // Head-on impact of two equal discs with the linear spring-dashpot (VERIFICATION.md sec. 1).
 //
 // Effective mass m* = m/2, omega_n = sqrt(kn/m*), zeta = cn / (2 sqrt(m* kn)).
-//   Unclipped (force may go tensile):  e = exp(-pi zeta / sqrt(1-zeta^2)),  t_c = pi / (omega_n sqrt(1-zeta^2))
-//   Clipped at zero force (Schwager & Poeschel 2007), beta = zeta omega_n, omega = omega_n sqrt(1-zeta^2):
+//   Unclipped (force may go tensile):  e = exp(-pi zeta / sqrt(1-zeta^2)),  t_c = pi / (omega_n
+//   sqrt(1-zeta^2)) Clipped at zero force (Schwager & Poeschel 2007), beta = zeta omega_n, omega = omega_n
+//   sqrt(1-zeta^2):
 //       t_c' = [pi - atan(2 beta omega / (omega^2 - beta^2))] / omega,   e' = exp(-beta t_c')
 // The issue requires restitution and duration within 0.5% at dt <= t_c/50 for both settings. The
 // central-difference dashpot lags half a step, an O(dt) effect; at t_c/50 it is well inside 0.5%.
@@ -108,9 +109,10 @@ TEST_P(ImpactTest, RestitutionAndDurationMatchClosedFormAtDtTc50) {
 }
 
 INSTANTIATE_TEST_SUITE_P(DampingAndClipping, ImpactTest,
-                         ::testing::Values(ImpactCase{0.0, true}, ImpactCase{0.03352, false}, ImpactCase{0.03352, true},
-                                           ImpactCase{0.11281, false}, ImpactCase{0.11281, true},
-                                           ImpactCase{0.21545, false}, ImpactCase{0.21545, true}));
+                         ::testing::Values(ImpactCase{0.0, true}, ImpactCase{0.03352, false},
+                                           ImpactCase{0.03352, true}, ImpactCase{0.11281, false},
+                                           ImpactCase{0.11281, true}, ImpactCase{0.21545, false},
+                                           ImpactCase{0.21545, true}));
 
 // The clipped closed form itself against VERIFICATION.md's table (e = 0.7 -> e' = 0.7182, e = 0.5 -> 0.5503).
 TEST(ImpactClosedForm, ClippedRestitutionMatchesPublishedTable) {

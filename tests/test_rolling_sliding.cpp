@@ -93,9 +93,11 @@ TEST(RollingSliding, DiscOnInclineRollsBelowThreeMuAndSlidesAbove) {
     const Scene* scene = nullptr;
     const double a = incline_acceleration(theta, mu_deg, scene, fs);
     const bool rolls = std::tan(theta) <= 3.0 * mu;
-    const double expected = rolls ? (2.0 / 3.0) * kG * std::sin(theta) : kG * (std::sin(theta) - mu * std::cos(theta));
-    EXPECT_NEAR(a / expected, 1.0, 0.01) << "theta = " << theta_deg << " deg, " << (rolls ? "rolling" : "sliding")
-                                         << ": a = " << a << ", closed form " << expected;
+    const double expected =
+        rolls ? (2.0 / 3.0) * kG * std::sin(theta) : kG * (std::sin(theta) - mu * std::cos(theta));
+    EXPECT_NEAR(a / expected, 1.0, 0.01)
+        << "theta = " << theta_deg << " deg, " << (rolls ? "rolling" : "sliding") << ": a = " << a
+        << ", closed form " << expected;
   }
 }
 

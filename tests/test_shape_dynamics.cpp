@@ -33,9 +33,10 @@ void check_settles(std::vector<Shape> shapes, const char* what) {
   cd->advance_to(static_cast<std::uint64_t>(3.0 / dt));
   const LedgerRow r = cd->row();
   const double weight = scene.bodies[b].mass_kg * 9.81;
-  std::printf("%s: contacts %zu, overlap ratio %g, unbalanced %g N (weight %g N), error %g J of %g J dissipated\n",
-              what, r.contacts, r.max_overlap_ratio, r.unbalanced_force_n, weight, r.energy_error_j,
-              r.damping_j + r.slip_j);
+  std::printf(
+      "%s: contacts %zu, overlap ratio %g, unbalanced %g N (weight %g N), error %g J of %g J dissipated\n",
+      what, r.contacts, r.max_overlap_ratio, r.unbalanced_force_n, weight, r.energy_error_j,
+      r.damping_j + r.slip_j);
   EXPECT_GE(r.contacts, 1u) << what;
   EXPECT_LT(r.max_overlap_ratio, 0.05) << what;
   EXPECT_LT(r.unbalanced_force_n, 1e-3 * weight) << what;

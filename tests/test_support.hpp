@@ -67,7 +67,8 @@ struct SceneBuilder {
   }
 };
 
-inline std::unique_ptr<CentralDifference> central_difference(const Scene& scene, const BodyStateArray& s, double dt) {
+inline std::unique_ptr<CentralDifference> central_difference(const Scene& scene, const BodyStateArray& s,
+                                                             double dt) {
   CentralDifferenceSettings settings;
   settings.dt_s = dt;
   return std::make_unique<CentralDifference>(scene, s, settings);

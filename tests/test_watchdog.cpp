@@ -25,13 +25,15 @@ WatchdogRun run_dem2d(const std::string& name, const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("dem2d_watchdog_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "bodies.csv") << "body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque\n"
-                                       "1,circle,0.3,0.5,,,0.1,,5,0,0,0,,,\n"
-                                       "2,circle,0.7,0.5,,,0.1,,-5,0,0,0,,,\n";
+  std::ofstream(dir / "bodies.csv")
+      << "body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque\n"
+         "1,circle,0.3,0.5,,,0.1,,5,0,0,0,,,\n"
+         "2,circle,0.7,0.5,,,0.1,,-5,0,0,0,,,\n";
   std::ofstream(dir / "run.ini") << "[run]\nsteps = 20000\noutput_every = 1\nprogress = off\noutput = "
-                                 << (dir / "out").string() << "\n[gravity]\ny = 0\n[bodies]\nfile = bodies.csv\n";
-  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " " + args +
-                          " > /dev/null 2> " + (dir / "err.txt").string();
+                                 << (dir / "out").string()
+                                 << "\n[gravity]\ny = 0\n[bodies]\nfile = bodies.csv\n";
+  const std::string cmd = std::string(DEM2D_BINARY_DIR) + "/bin/dem2d " + (dir / "run.ini").string() + " " +
+                          args + " > /dev/null 2> " + (dir / "err.txt").string();
   WatchdogRun r;
   r.exit_code = WEXITSTATUS(std::system(cmd.c_str()));
   std::ifstream in(dir / "err.txt");

@@ -12,8 +12,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "atomic_file.hpp"
 #include "assembly_frequency.hpp"
+#include "atomic_file.hpp"
 #include "bodies_csv.hpp"
 #include "checkpoint.hpp"
 #include "contact_list.hpp"
@@ -284,7 +284,8 @@ StepperChoice stepper_choice(const RunConfig& config, double dt_s) {
 }
 
 void choose_time_step(const RunConfig& config, PreparedRun& run, std::uint64_t default_steps) {
-  const DashpotVelocity dashpot = config.dashpot == "lagged" ? DashpotVelocity::lagged : DashpotVelocity::extrapolated;
+  const DashpotVelocity dashpot =
+      config.dashpot == "lagged" ? DashpotVelocity::lagged : DashpotVelocity::extrapolated;
   run.critical = critical_time_step(run.scene, dashpot);
   if (config.critical_dt == "assembly") {
     // The assembly's highest frequency from its contact stiffness and mass matrices (Lanczos), with the

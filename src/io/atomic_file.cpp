@@ -1,8 +1,9 @@
 #include "atomic_file.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace dem2d {
 

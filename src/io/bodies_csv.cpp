@@ -14,7 +14,7 @@ namespace dem2d {
 
 namespace {
 
-const char* const kColumns[] = {"body", "shape", "x",     "y",  "x2", "y2", "radius", "thickness",
+const char* const kColumns[] = {"body", "shape", "x",     "y",     "x2", "y2", "radius", "thickness",
                                 "vx",   "vy",    "omega", "fixed", "fx", "fy", "torque"};
 
 std::string trim(const std::string& s) {
@@ -96,11 +96,16 @@ BodiesFile parse_bodies_csv(const std::string& text, const Material& material, c
       break;
     }
   }
-  if (header.empty()) rd.fail(line_no ? line_no : 1, "", "the file is empty; a header line is required: body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque");
+  if (header.empty())
+    rd.fail(line_no ? line_no : 1, "",
+            "the file is empty; a header line is required: "
+            "body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque");
   for (std::size_t i = 0; i < header.size(); ++i) {
     const std::string& h = header[i];
     if (std::find(std::begin(kColumns), std::end(kColumns), h) == std::end(kColumns))
-      rd.fail(line_no, h, "unknown column; the columns are body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque");
+      rd.fail(line_no, h,
+              "unknown column; the columns are "
+              "body,shape,x,y,x2,y2,radius,thickness,vx,vy,omega,fixed,fx,fy,torque");
     if (rd.column.count(h)) rd.fail(line_no, h, "column given twice");
     rd.column[h] = i;
   }
@@ -126,7 +131,8 @@ BodiesFile parse_bodies_csv(const std::string& text, const Material& material, c
     } catch (...) {
       used = 0;
     }
-    if (id_text.empty() || used != id_text.size()) rd.fail(line_no, "body", "'" + id_text + "' is not a whole-number body id");
+    if (id_text.empty() || used != id_text.size())
+      rd.fail(line_no, "body", "'" + id_text + "' is not a whole-number body id");
     if (!rows.count(id)) order.push_back(id);
     rows[id].push_back(r);
   }
@@ -174,9 +180,14 @@ BodiesFile parse_bodies_csv(const std::string& text, const Material& material, c
       }
     }
     if (has_polygon && has_other)
-      rd.fail(first.line, "shape", "body " + std::to_string(id) + " mixes a polygon with other shapes; a polygon body holds only its ring");
+      rd.fail(first.line, "shape",
+              "body " + std::to_string(id) +
+                  " mixes a polygon with other shapes; a polygon body holds only its ring");
     if (has_polygon) {
-      if (ring.size() < 3) rd.fail(first.line, "shape", "polygon body " + std::to_string(id) + " has " + std::to_string(ring.size()) + " vertices; at least 3 are needed");
+      if (ring.size() < 3)
+        rd.fail(first.line, "shape",
+                "polygon body " + std::to_string(id) + " has " + std::to_string(ring.size()) +
+                    " vertices; at least 3 are needed");
       double area2 = 0.0;
       for (std::size_t i = 0; i < ring.size(); ++i) area2 += cross(ring[i], ring[(i + 1) % ring.size()]);
       if (area2 < 0.0) std::reverse(ring.begin(), ring.end());
@@ -185,20 +196,28 @@ BodiesFile parse_bodies_csv(const std::string& text, const Material& material, c
         for (std::size_t j = i + 2; j < nv; ++j) {
           if (i == 0 && j == nv - 1) continue;
           if (segments_cross(ring[i], ring[(i + 1) % nv], ring[j], ring[(j + 1) % nv]))
-            rd.fail(first.line, "x", "polygon body " + std::to_string(id) + " is self-intersecting (edges " + std::to_string(i) + " and " + std::to_string(j) + " cross)");
+            rd.fail(first.line, "x",
+                    "polygon body " + std::to_string(id) + " is self-intersecting (edges " +
+                        std::to_string(i) + " and " + std::to_string(j) + " cross)");
         }
       for (std::size_t i = 0; i < nv; ++i) {
         const Vec2 e0 = ring[(i + 1) % nv] - ring[i];
         const Vec2 e1 = ring[(i + 2) % nv] - ring[(i + 1) % nv];
         if (cross(e0, e1) < -1e-12 * norm(e0) * norm(e1))
-          rd.fail(first.line, "x", "polygon body " + std::to_string(id) + " is not convex at vertex " + std::to_string((i + 1) % nv) + "; contact polygons must be convex (split it into convex bodies)");
+          rd.fail(first.line, "x",
+                  "polygon body " + std::to_string(id) + " is not convex at vertex " +
+                      std::to_string((i + 1) % nv) +
+                      "; contact polygons must be convex (split it into convex bodies)");
       }
-      if (std::abs(area2) <= 0.0) rd.fail(first.line, "x", "polygon body " + std::to_string(id) + " has zero area");
+      if (std::abs(area2) <= 0.0)
+        rd.fail(first.line, "x", "polygon body " + std::to_string(id) + " has zero area");
       Shape s;
       s.kind = ShapeKind::polygon;
       s.vertices = ring;
       const double size = std::sqrt(0.5 * std::abs(area2));
-      s.radius_m = rounding >= 0.0 ? rounding : (material.polygon_rounding_m > 0.0 ? material.polygon_rounding_m : 0.01 * size);
+      s.radius_m = rounding >= 0.0
+                       ? rounding
+                       : (material.polygon_rounding_m > 0.0 ? material.polygon_rounding_m : 0.01 * size);
       shapes = {s};
     }
     Vec2 centroid;
@@ -250,8 +269,9 @@ std::string bodies_csv_text(const Scene& scene, const BodyStateArray& state) {
       std::ostringstream f;
       f.precision(17);
       if (first)
-        f << v.velocity[3 * i] << "," << v.velocity[3 * i + 1] << "," << v.omega(i) << "," << (b.fixed ? 1 : 0) << ","
-          << b.external_force_n.x << "," << b.external_force_n.y << "," << b.external_torque_n_m;
+        f << v.velocity[3 * i] << "," << v.velocity[3 * i + 1] << "," << v.omega(i) << ","
+          << (b.fixed ? 1 : 0) << "," << b.external_force_n.x << "," << b.external_force_n.y << ","
+          << b.external_torque_n_m;
       else
         f << ",,,,,,";
       first = false;
@@ -264,7 +284,8 @@ std::string bodies_csv_text(const Scene& scene, const BodyStateArray& state) {
         o << b.user_id << ",circle," << p0.x << "," << p0.y << ",,," << sh.radius_m << ",,";
         o << body_fields() << "\n";
       } else if (sh.kind == ShapeKind::segment) {
-        o << b.user_id << ",segment," << p0.x << "," << p0.y << "," << p1.x << "," << p1.y << ",," << 2.0 * sh.radius_m << ",";
+        o << b.user_id << ",segment," << p0.x << "," << p0.y << "," << p1.x << "," << p1.y << ",,"
+          << 2.0 * sh.radius_m << ",";
         o << body_fields() << "\n";
       } else {
         for (std::size_t k = 0; k < sh.vertices.size(); ++k) {

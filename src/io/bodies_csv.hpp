@@ -32,7 +32,8 @@ struct BodiesFile {
 
 // Throws InputError naming the file, line and column.
 BodiesFile read_bodies_csv(const std::string& path, const Material& material);
-BodiesFile parse_bodies_csv(const std::string& text, const Material& material, const std::string& name = "bodies");
+BodiesFile parse_bodies_csv(const std::string& text, const Material& material,
+                            const std::string& name = "bodies");
 
 // The bodies at the given state, world frame, in the input format (a run can continue from it).
 void write_bodies_csv(const std::string& path, const Scene& scene, const BodyStateArray& state);

@@ -15,12 +15,16 @@ namespace dem2d {
 
 const std::vector<ConfigKey>& config_keys() {
   static const std::vector<ConfigKey> keys = {
-      {"run.mode", "compute", "", "compute (given bodies) or generate (random discs to a void ratio, then relax)"},
+      {"run.mode", "compute", "",
+       "compute (given bodies) or generate (random discs to a void ratio, then relax)"},
       {"run.integrator", "central-difference", "", "central-difference or arkode"},
       {"run.dt", "0", "s", "time step; 0 takes run.dt_factor times the critical step"},
       {"run.dt_factor", "0.1", "", "dt as a fraction of the critical step, in (0, 1] unless allow_unstable"},
-      {"run.critical_dt", "contact", "", "basis of dt_factor: contact (single-contact estimate) or assembly (Lanczos on the assembly)"},
-      {"run.dashpot", "extrapolated", "", "velocity the central-difference dashpot sees: extrapolated (v_{n-1/2} + dt a_{n-1}/2, second order) or lagged (v_{n-1/2}, PFC)"},
+      {"run.critical_dt", "contact", "",
+       "basis of dt_factor: contact (single-contact estimate) or assembly (Lanczos on the assembly)"},
+      {"run.dashpot", "extrapolated", "",
+       "velocity the central-difference dashpot sees: extrapolated (v_{n-1/2} + dt a_{n-1}/2, second order) "
+       "or lagged (v_{n-1/2}, PFC)"},
       {"run.steps", "0", "", "number of steps (or give run.t_end)"},
       {"run.t_end", "0", "s", "end time; used when run.steps is 0"},
       {"run.output", "out/run", "", "output directory"},
@@ -29,10 +33,16 @@ const std::vector<ConfigKey>& config_keys() {
       {"run.allow_unstable", "false", "", "allow dt above the critical step"},
       {"run.overwrite", "false", "", "allow writing into an existing, non-empty output directory"},
       {"run.skin", "0", "m", "contact-list skin; 0: a tenth of the smallest free primitive radius"},
-      {"run.progress", "auto", "", "progress line: auto (in place on a terminal, periodic otherwise), on, off"},
-      {"run.max_energy_error", "0", "", "stop (exit 3) when |energy_error| exceeds this fraction of the energy turnover; 0: off"},
-      {"run.checkpoint_every", "0", "steps", "write OUTPUT/checkpoint every this many steps (central difference or ARKODE); 0: off. Continue with --restart OUTPUT/checkpoint"},
-      {"run.vtk_every", "0", "steps", "write ParaView files OUTPUT/vtk/step_NNNNNNNN.vtp and OUTPUT/vtk/run.pvd every this many steps; 0: off"},
+      {"run.progress", "auto", "",
+       "progress line: auto (in place on a terminal, periodic otherwise), on, off"},
+      {"run.max_energy_error", "0", "",
+       "stop (exit 3) when |energy_error| exceeds this fraction of the energy turnover; 0: off"},
+      {"run.checkpoint_every", "0", "steps",
+       "write OUTPUT/checkpoint every this many steps (central difference or ARKODE); 0: off. Continue with "
+       "--restart OUTPUT/checkpoint"},
+      {"run.vtk_every", "0", "steps",
+       "write ParaView files OUTPUT/vtk/step_NNNNNNNN.vtp and OUTPUT/vtk/run.pvd every this many steps; 0: "
+       "off"},
       {"run.threads", "0", "", "OpenMP threads; 0: all cores"},
       {"domain.xmin", "0", "m", "left wall"},
       {"domain.xmax", "1", "m", "right wall"},
@@ -44,7 +54,8 @@ const std::vector<ConfigKey>& config_keys() {
       {"material.normal_stiffness", "1e8", "N/m", "kn, per m thickness"},
       {"material.shear_stiffness", "5e7", "N/m", "ks, per m thickness"},
       {"material.normal_damping", "0", "N s/m", "cn, normal dashpot coefficient"},
-      {"material.normal_damping_ratio", "", "", "zeta_n >= 0 of the contact's effective mass (instead of normal_damping)"},
+      {"material.normal_damping_ratio", "", "",
+       "zeta_n >= 0 of the contact's effective mass (instead of normal_damping)"},
       {"material.shear_damping", "0", "N s/m", "cs, shear dashpot coefficient"},
       {"material.shear_damping_ratio", "", "", "zeta_s >= 0 (instead of shear_damping)"},
       {"material.friction_angle", "30", "deg", "Coulomb friction angle in [0, 90)"},
@@ -56,9 +67,11 @@ const std::vector<ConfigKey>& config_keys() {
       {"generate.rmax", "0", "m", "largest disc radius"},
       {"generate.void_ratio", "0.2", "", "target 2-D void ratio e = void area / solid area"},
       {"generate.relax_steps", "10000", "", "relaxation steps after placement"},
-      {"generate.snapshots", "0,500", "steps", "steps at which generation.csv rows and bodies files are written"},
+      {"generate.snapshots", "0,500", "steps",
+       "steps at which generation.csv rows and bodies files are written"},
       {"generate.max_overlap_ratio", "0.005", "", "largest overlap / radius that counts as relaxed"},
-      {"arkode.table", "classic-rk4", "", "Butcher table: a SUNDIALS ERK name or forward-euler, explicit-midpoint, classic-rk4, ssprk3"},
+      {"arkode.table", "classic-rk4", "",
+       "Butcher table: a SUNDIALS ERK name or forward-euler, explicit-midpoint, classic-rk4, ssprk3"},
       {"arkode.adaptive", "false", "", "error-controlled steps (true) or fixed steps of run.dt (false)"},
       {"arkode.rtol", "1e-6", "", "relative tolerance (adaptive)"},
       {"arkode.atol", "1e-9", "", "absolute tolerance (adaptive)"},
@@ -72,7 +85,8 @@ namespace {
 
 po::options_description make_options() {
   po::options_description desc("configuration keys (INI [section] key = value, or --section.key=value)");
-  for (const ConfigKey& k : config_keys()) desc.add_options()(k.name.c_str(), po::value<std::string>(), k.description.c_str());
+  for (const ConfigKey& k : config_keys())
+    desc.add_options()(k.name.c_str(), po::value<std::string>(), k.description.c_str());
   return desc;
 }
 
@@ -139,7 +153,8 @@ class Values {
   }
   bool flag(const std::string& key) const {
     std::string s = str(key);
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
     if (s == "false" || s == "0" || s == "no" || s == "off") return false;
     refuse(key, "'" + str(key) + "'", "true or false");
@@ -185,7 +200,8 @@ RunConfig from_values(const Values& v) {
   c.checkpoint_every = v.count("run.checkpoint_every");
   c.vtk_every = v.count("run.vtk_every");
   const double threads = v.number("run.threads");
-  if (threads < 0 || threads > 4096 || threads != std::floor(threads)) refuse("run.threads", threads, "a whole number in [0, 4096]");
+  if (threads < 0 || threads > 4096 || threads != std::floor(threads))
+    refuse("run.threads", threads, "a whole number in [0, 4096]");
   c.threads = static_cast<int>(threads);
   c.domain.xmin_m = v.number("domain.xmin");
   c.domain.xmax_m = v.number("domain.xmax");
@@ -202,13 +218,15 @@ RunConfig from_values(const Values& v) {
     if (v.given("material.normal_damping"))
       throw InputError("material.normal_damping and material.normal_damping_ratio are both given: give one");
     m.normal_damping_ratio = v.number("material.normal_damping_ratio");
-    if (m.normal_damping_ratio < 0.0) refuse("material.normal_damping_ratio", m.normal_damping_ratio, "a damping ratio >= 0");
+    if (m.normal_damping_ratio < 0.0)
+      refuse("material.normal_damping_ratio", m.normal_damping_ratio, "a damping ratio >= 0");
   }
   if (v.given("material.shear_damping_ratio")) {
     if (v.given("material.shear_damping"))
       throw InputError("material.shear_damping and material.shear_damping_ratio are both given: give one");
     m.shear_damping_ratio = v.number("material.shear_damping_ratio");
-    if (m.shear_damping_ratio < 0.0) refuse("material.shear_damping_ratio", m.shear_damping_ratio, "a damping ratio >= 0");
+    if (m.shear_damping_ratio < 0.0)
+      refuse("material.shear_damping_ratio", m.shear_damping_ratio, "a damping ratio >= 0");
   }
   m.friction_angle_deg = v.number("material.friction_angle");
   m.clip_tension = v.flag("material.clip_tension");
@@ -230,11 +248,14 @@ RunConfig from_values(const Values& v) {
   a.max_step_s = v.number("arkode.max_step");
   a.events = v.flag("arkode.events");
   if (c.steps == 0 && c.t_end_s <= 0.0 && !(c.mode == "generate"))
-    throw InputError("run.steps = 0 and run.t_end = 0: give the number of steps (run.steps) or the end time (run.t_end > 0)");
+    throw InputError(
+        "run.steps = 0 and run.t_end = 0: give the number of steps (run.steps) or the end time (run.t_end > "
+        "0)");
   return c;
 }
 
-void parse_ini(std::istream& in, const po::options_description& desc, po::variables_map& vm, const std::string& where) {
+void parse_ini(std::istream& in, const po::options_description& desc, po::variables_map& vm,
+               const std::string& where) {
   try {
     po::store(po::parse_config_file(in, desc, false), vm);
   } catch (const po::unknown_option& e) {
@@ -261,11 +282,14 @@ std::string help_text() {
       s << "\n[" << sec << "]\n";
       section = sec;
     }
-    std::string head = "  " + k.name.substr(k.name.find('.') + 1) + " = " + (k.default_value.empty() ? "(unset)" : k.default_value);
+    std::string head = "  " + k.name.substr(k.name.find('.') + 1) + " = " +
+                       (k.default_value.empty() ? "(unset)" : k.default_value);
     if (!k.unit.empty()) head += " " + k.unit;
     s << head;
-    if (head.size() < 40) s << std::string(40 - head.size(), ' ');
-    else s << "\n" << std::string(40, ' ');
+    if (head.size() < 40)
+      s << std::string(40 - head.size(), ' ');
+    else
+      s << "\n" << std::string(40, ' ');
     s << k.description << "\n";
   }
   s << "\narkode.table names:\n";
@@ -278,9 +302,11 @@ RunConfig parse_config_text(const std::string& ini_text, const std::vector<std::
   std::vector<std::string> args;
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
-    if (eq == std::string::npos) throw InputError("override '" + o + "' is not of the form section.key=value");
+    if (eq == std::string::npos)
+      throw InputError("override '" + o + "' is not of the form section.key=value");
     const std::string key = o.substr(0, eq);
-    if (std::none_of(config_keys().begin(), config_keys().end(), [&](const ConfigKey& k) { return k.name == key; }))
+    if (std::none_of(config_keys().begin(), config_keys().end(),
+                     [&](const ConfigKey& k) { return k.name == key; }))
       unknown_key(key, " on the command line");
     args.push_back("--" + o);
   }
@@ -325,16 +351,20 @@ bool parse_command_line(int argc, const char* const* argv, RunConfig& config, st
       continue;
     }
     if (!config_path.empty())
-      throw InputError("more than one config file on the command line: '" + config_path + "' and '" + a + "'");
+      throw InputError("more than one config file on the command line: '" + config_path + "' and '" + a +
+                       "'");
     config_path = a;
   }
-  if (config_path.empty()) throw InputError("no config file given (usage: dem2d CONFIG.ini [--section.key=value ...]; --help lists every key)");
+  if (config_path.empty())
+    throw InputError(
+        "no config file given (usage: dem2d CONFIG.ini [--section.key=value ...]; --help lists every key)");
   std::ifstream in(config_path);
   if (!in) throw InputError("cannot open the config file '" + config_path + "'");
   std::stringstream text;
   text << in.rdbuf();
   for (const std::string& o : overrides)
-    if (o.find('=') == std::string::npos) throw InputError("command-line option '--" + o + "' is not of the form --section.key=value");
+    if (o.find('=') == std::string::npos)
+      throw InputError("command-line option '--" + o + "' is not of the form --section.key=value");
   try {
     config = parse_config_text(text.str(), overrides);
   } catch (const InputError& e) {
@@ -352,35 +382,47 @@ void validate(const RunConfig& c) {
   if (!(c.dt_factor > 0.0)) refuse("run.dt_factor", c.dt_factor, "a fraction > 0 of the critical step");
   if (c.dt_factor > 1.0 && !c.allow_unstable)
     refuse("run.dt_factor", c.dt_factor, "at most 1 (the critical step) unless run.allow_unstable = true");
-  if (c.critical_dt != "contact" && c.critical_dt != "assembly") refuse("run.critical_dt", c.critical_dt, "contact or assembly");
-  if (c.dashpot != "extrapolated" && c.dashpot != "lagged") refuse("run.dashpot", c.dashpot, "extrapolated or lagged");
+  if (c.critical_dt != "contact" && c.critical_dt != "assembly")
+    refuse("run.critical_dt", c.critical_dt, "contact or assembly");
+  if (c.dashpot != "extrapolated" && c.dashpot != "lagged")
+    refuse("run.dashpot", c.dashpot, "extrapolated or lagged");
   if (c.t_end_s < 0.0) refuse("run.t_end", c.t_end_s, "t_end >= 0");
   if (c.output_every == 0) refuse("run.output_every", 0, "at least 1");
   if (c.output_dir.empty()) refuse("run.output", "''", "a directory path");
   if (c.skin_m < 0.0) refuse("run.skin", c.skin_m, "skin >= 0 m");
-  if (c.progress != "auto" && c.progress != "on" && c.progress != "off") refuse("run.progress", c.progress, "auto, on or off");
+  if (c.progress != "auto" && c.progress != "on" && c.progress != "off")
+    refuse("run.progress", c.progress, "auto, on or off");
   if (c.max_energy_error < 0.0) refuse("run.max_energy_error", c.max_energy_error, ">= 0 (0: off)");
   if (!(c.domain.xmin_m < c.domain.xmax_m))
-    throw InputError("domain.xmin = " + std::to_string(c.domain.xmin_m) + " must be below domain.xmax = " + std::to_string(c.domain.xmax_m));
+    throw InputError("domain.xmin = " + std::to_string(c.domain.xmin_m) +
+                     " must be below domain.xmax = " + std::to_string(c.domain.xmax_m));
   if (!(c.domain.ymin_m < c.domain.ymax_m))
-    throw InputError("domain.ymin = " + std::to_string(c.domain.ymin_m) + " must be below domain.ymax = " + std::to_string(c.domain.ymax_m));
+    throw InputError("domain.ymin = " + std::to_string(c.domain.ymin_m) +
+                     " must be below domain.ymax = " + std::to_string(c.domain.ymax_m));
   const Material& m = c.material;
   if (!(m.density_kg_m3 > 0.0)) refuse("material.density", m.density_kg_m3, "density > 0 kg/m^3");
-  if (!(m.normal_stiffness_n_m > 0.0)) refuse("material.normal_stiffness", m.normal_stiffness_n_m, "stiffness > 0 N/m");
-  if (m.shear_stiffness_n_m < 0.0) refuse("material.shear_stiffness", m.shear_stiffness_n_m, "stiffness >= 0 N/m");
-  if (m.normal_damping_n_s_m < 0.0) refuse("material.normal_damping", m.normal_damping_n_s_m, "a coefficient >= 0 N s/m");
-  if (m.shear_damping_n_s_m < 0.0) refuse("material.shear_damping", m.shear_damping_n_s_m, "a coefficient >= 0 N s/m");
+  if (!(m.normal_stiffness_n_m > 0.0))
+    refuse("material.normal_stiffness", m.normal_stiffness_n_m, "stiffness > 0 N/m");
+  if (m.shear_stiffness_n_m < 0.0)
+    refuse("material.shear_stiffness", m.shear_stiffness_n_m, "stiffness >= 0 N/m");
+  if (m.normal_damping_n_s_m < 0.0)
+    refuse("material.normal_damping", m.normal_damping_n_s_m, "a coefficient >= 0 N s/m");
+  if (m.shear_damping_n_s_m < 0.0)
+    refuse("material.shear_damping", m.shear_damping_n_s_m, "a coefficient >= 0 N s/m");
   if (!(m.friction_angle_deg >= 0.0 && m.friction_angle_deg < 90.0))
     refuse("material.friction_angle", m.friction_angle_deg, "an angle in [0, 90) degrees");
-  if (m.wall_stiffness_n_m < 0.0) refuse("material.wall_stiffness", m.wall_stiffness_n_m, "stiffness >= 0 N/m (0: normal_stiffness)");
+  if (m.wall_stiffness_n_m < 0.0)
+    refuse("material.wall_stiffness", m.wall_stiffness_n_m, "stiffness >= 0 N/m (0: normal_stiffness)");
   if (m.polygon_rounding_m < 0.0) refuse("material.polygon_rounding", m.polygon_rounding_m, ">= 0 m");
-  if (c.mode == "compute" && c.bodies_file.empty()) throw InputError("bodies.file is not given: compute mode needs a bodies CSV");
+  if (c.mode == "compute" && c.bodies_file.empty())
+    throw InputError("bodies.file is not given: compute mode needs a bodies CSV");
   if (c.mode == "generate") {
     const GenerateConfig& g = c.generate;
     if (!(g.rmin_m > 0.0)) refuse("generate.rmin", g.rmin_m, "a radius > 0 m");
     if (!(g.rmax_m > 0.0)) refuse("generate.rmax", g.rmax_m, "a radius > 0 m");
     if (g.rmin_m > g.rmax_m)
-      throw InputError("generate.rmin = " + std::to_string(g.rmin_m) + " is above generate.rmax = " + std::to_string(g.rmax_m) + ": need rmin <= rmax");
+      throw InputError("generate.rmin = " + std::to_string(g.rmin_m) +
+                       " is above generate.rmax = " + std::to_string(g.rmax_m) + ": need rmin <= rmax");
     if (!(g.max_overlap_ratio > 0.0)) refuse("generate.max_overlap_ratio", g.max_overlap_ratio, "> 0");
   }
   const ArkodeConfig& a = c.arkode;

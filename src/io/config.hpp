@@ -65,7 +65,7 @@ struct RunConfig {
 };
 
 struct ConfigKey {
-  std::string name;        // section.key
+  std::string name;  // section.key
   std::string default_value;
   std::string unit;
   std::string description;
