@@ -61,30 +61,37 @@ struct TangentialForce {
 
 // Coulomb cap of the trial force: |F_s| <= mu F_n. While sliding the dashpot is inactive and the
 // whole capped force sits in the spring (PFC linear model with slip; the spring is projected back to
-// the cap so no energy is stored beyond it).
-//
-// Increment form (central difference): u_trial = u_prev + v_t dt.
-inline TangentialForce tangential_force_increment(const ContactCoefficients& c, double shear_prev_m,
-                                                  double shear_increment_m, double tangential_velocity_m_s,
-                                                  double normal_force_n) {
+// the cap so no energy is stored beyond it). Both forms share this split of a trial spring
+// displacement u into stick (F_s = -ks u - cs v_t) or slide (F_s = mu F_n sign(trial)).
+inline TangentialForce coulomb_split(const ContactCoefficients& c, double shear_m,
+                                     double tangential_velocity_m_s, double normal_force_n) {
   TangentialForce f;
-  const double u_trial = shear_prev_m + shear_increment_m;
-  const double spring = -c.shear_stiffness_n_m * u_trial;
+  const double spring = -c.shear_stiffness_n_m * shear_m;
   const double damping = -c.shear_damping_n_s_m * tangential_velocity_m_s;
   const double cap = c.friction_coefficient * std::max(normal_force_n, 0.0);
   const double trial = spring + damping;
+  f.shear_displacement_m = shear_m;
   if (std::abs(trial) <= cap) {
     f.total_n = trial;
     f.spring_n = spring;
     f.damping_n = damping;
-    f.shear_displacement_m = u_trial;
   } else {
     f.sliding = true;
     f.total_n = std::copysign(cap, trial);
     f.spring_n = f.total_n;
     f.damping_n = 0.0;
-    f.shear_displacement_m = c.shear_stiffness_n_m > 0.0 ? -f.total_n / c.shear_stiffness_n_m : 0.0;
   }
+  return f;
+}
+
+// Increment form (central difference): u_trial = u_prev + v_t dt; while sliding u = -F_s / ks.
+inline TangentialForce tangential_force_increment(const ContactCoefficients& c, double shear_prev_m,
+                                                  double shear_increment_m, double tangential_velocity_m_s,
+                                                  double normal_force_n) {
+  TangentialForce f =
+      coulomb_split(c, shear_prev_m + shear_increment_m, tangential_velocity_m_s, normal_force_n);
+  if (f.sliding)
+    f.shear_displacement_m = c.shear_stiffness_n_m > 0.0 ? -f.total_n / c.shear_stiffness_n_m : 0.0;
   return f;
 }
 
@@ -99,28 +106,15 @@ inline TangentialForce tangential_force_increment(const ContactCoefficients& c, 
 inline TangentialForce tangential_force_rate(const ContactCoefficients& c, double shear_m,
                                              double tangential_velocity_m_s, double normal_force_n,
                                              double normal_spring_rate_n_s = 0.0) {
-  TangentialForce f;
-  const double spring = -c.shear_stiffness_n_m * shear_m;
-  const double damping = -c.shear_damping_n_s_m * tangential_velocity_m_s;
-  const double cap = c.friction_coefficient * std::max(normal_force_n, 0.0);
-  const double trial = spring + damping;
-  f.shear_displacement_m = shear_m;
-  if (std::abs(trial) <= cap) {
-    f.total_n = trial;
-    f.spring_n = spring;
-    f.damping_n = damping;
+  TangentialForce f = coulomb_split(c, shear_m, tangential_velocity_m_s, normal_force_n);
+  if (!f.sliding) {
     f.shear_rate_m_s = tangential_velocity_m_s;
-  } else {
-    f.sliding = true;
-    f.total_n = std::copysign(cap, trial);
-    f.spring_n = f.total_n;
-    f.damping_n = 0.0;
-    f.shear_rate_m_s = c.shear_stiffness_n_m > 0.0 ? -std::copysign(1.0, trial) * c.friction_coefficient *
-                                                         normal_spring_rate_n_s / c.shear_stiffness_n_m
-                                                   : 0.0;
-    f.slip_power_w =
-        -f.total_n * tangential_velocity_m_s - c.shear_stiffness_n_m * shear_m * f.shear_rate_m_s;
+    return f;
   }
+  f.shear_rate_m_s = c.shear_stiffness_n_m > 0.0 ? -std::copysign(1.0, f.total_n) * c.friction_coefficient *
+                                                       normal_spring_rate_n_s / c.shear_stiffness_n_m
+                                                 : 0.0;
+  f.slip_power_w = -f.total_n * tangential_velocity_m_s - c.shear_stiffness_n_m * shear_m * f.shear_rate_m_s;
   return f;
 }
 

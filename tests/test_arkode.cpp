@@ -167,19 +167,6 @@ TEST(ArkodeEvents, HeadOnImpactRestitutionWithinOneMillionthWithEvents) {
 // Shared: a few dozen polydisperse discs released in a box (walls are undamped springs).
 // ---------------------------------------------------------------------------------------------
 
-void add_gas(testing::SceneBuilder& sb, int count, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double rmax = 0.02, pitch = 2.2 * rmax;
-  const int per_row = static_cast<int>((sb.scene.domain.width_m() - pitch) / pitch);
-  for (int i = 0; i < count; ++i) {
-    const double r = 0.01 + 0.01 * u(rng);
-    const double x = sb.scene.domain.xmin_m + pitch * (1 + i % per_row);
-    const double y = sb.scene.domain.ymin_m + pitch * (1 + i / per_row);
-    sb.disc({x, y}, r, {0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)});
-  }
-}
-
 void packing(testing::SceneBuilder& sb, int count) {
   sb.scene.domain = {0.0, 0.3, 0.0, 0.6};
   Material& m = sb.scene.material;
@@ -188,7 +175,7 @@ void packing(testing::SceneBuilder& sb, int count) {
   m.normal_damping_ratio = 0.2;
   m.shear_damping_ratio = 0.1;
   m.friction_angle_deg = 30.0;
-  add_gas(sb, count, 11);
+  testing::add_gas(sb, count, 11);
   sb.finalize();
 }
 

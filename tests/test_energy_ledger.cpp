@@ -19,19 +19,6 @@
 namespace dem2d {
 namespace {
 
-void add_gas(testing::SceneBuilder& sb, int count, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double rmax = 0.02, pitch = 2.2 * rmax;
-  const int per_row = static_cast<int>((sb.scene.domain.width_m() - pitch) / pitch);
-  for (int i = 0; i < count; ++i) {
-    const double r = 0.01 + 0.01 * u(rng);
-    const double x = sb.scene.domain.xmin_m + pitch * (1 + i % per_row);
-    const double y = sb.scene.domain.ymin_m + pitch * (1 + i / per_row);
-    sb.disc({x, y}, r, {0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)});
-  }
-}
-
 TEST(EnergyLedger, SettlingPackingClosesWithinOneThousandthOfDissipation) {
   testing::SceneBuilder sb;
   sb.scene.domain = {0.0, 0.6, 0.0, 1.2};
@@ -42,7 +29,7 @@ TEST(EnergyLedger, SettlingPackingClosesWithinOneThousandthOfDissipation) {
   m.normal_damping_ratio = 0.2;
   m.shear_damping_ratio = 0.1;
   m.friction_angle_deg = 30.0;
-  add_gas(sb, 300, 7);
+  testing::add_gas(sb, 300, 7);
   const Scene& scene = sb.finalize();
   const double dt = 0.1 * critical_time_step(scene).dt_s;
   auto cd = testing::central_difference(scene, sb.state(), dt);
@@ -122,7 +109,7 @@ TEST(EnergyLedger, UndampedFrictionlessGasStaysWithinOnePercent) {
   m.normal_stiffness_n_m = 1e6;
   m.shear_stiffness_n_m = 0.0;
   m.friction_angle_deg = 0.0;
-  add_gas(sb, 100, 3);
+  testing::add_gas(sb, 100, 3);
   const Scene& scene = sb.finalize();
   const double dt = 0.1 * critical_time_step(scene).dt_s;
   auto cd = testing::central_difference(scene, sb.state(), dt);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "central_difference.hpp"
@@ -66,6 +67,21 @@ struct SceneBuilder {
     return scene;
   }
 };
+
+// count polydisperse discs (radii 10-20 mm) on a loose grid from the box's lower left corner, with
+// small random velocities (seeded), for settling and gas scenes.
+inline void add_gas(SceneBuilder& sb, int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double rmax = 0.02, pitch = 2.2 * rmax;
+  const int per_row = static_cast<int>((sb.scene.domain.width_m() - pitch) / pitch);
+  for (int i = 0; i < count; ++i) {
+    const double r = 0.01 + 0.01 * u(rng);
+    const double x = sb.scene.domain.xmin_m + pitch * (1 + i % per_row);
+    const double y = sb.scene.domain.ymin_m + pitch * (1 + i / per_row);
+    sb.disc({x, y}, r, {0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)});
+  }
+}
 
 inline std::unique_ptr<CentralDifference> central_difference(const Scene& scene, const BodyStateArray& s,
                                                              double dt) {
