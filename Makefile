@@ -34,11 +34,9 @@ demo: build
 studies: build
 	$(BUILD)/bin/dem2d-study all
 
-# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build tree. The three
-# study-level tests (they rerun the library through the dem2d-study binary for tens of seconds each,
-# about 5x slower under the sanitizers) are left out by default to keep make test near 10 minutes on
-# 2 cores; make sanitize ASAN_CTEST_ARGS= runs everything.
-ASAN_CTEST_ARGS ?= -E "BallastStudy|^Studies\\.|PaperStudy"
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build tree
+# (about 2.5 minutes of tests on 2 cores). ASAN_CTEST_ARGS passes extra ctest arguments, e.g. -E PATTERN.
+ASAN_CTEST_ARGS ?=
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEM2D_SANITIZE=ON
 	cmake --build build-asan -j $(JOBS)
