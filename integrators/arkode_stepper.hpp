@@ -14,7 +14,8 @@
 // with K the number of slots of the contact list (contact_list.hpp), which holds every pair inside
 // the skin. The right-hand side, from one call of evaluate_forces with ShearForm::rate:
 //   d(x)/dt   = v (fixed bodies: their prescribed velocity),  d(v)/dt = F / m, torque / I (0 if fixed)
-//   d(u_s)/dt = v_t while sticking, 0 while sliding or apart (contact_law.hpp, tangential_force_rate)
+//   d(u_s)/dt = v_t while sticking; while sliding the spring rides the Coulomb cap,
+//               -sign mu kn delta_dot / ks; 0 while apart (contact_law.hpp, tangential_force_rate)
 //   d(D_d)/dt = dashpot power, d(D_s)/dt = slip power F_s v_slip, d(W)/dt = external power.
 // The RHS reads y and writes ydot only: stages and rejected steps leave no trace.
 //
