@@ -120,21 +120,9 @@ TEST(ArkodeOrder, EveryTableShowsItsFormalOrderOnABoundPair) {
 
 double impact_restitution_error(bool events, ArkodeCounters* counters, double steps_per_contact = 50.0) {
   testing::SceneBuilder sb;
-  sb.scene.gravity_m_s2 = {0.0, 0.0};
-  sb.scene.domain = {-10.0, 10.0, -10.0, 10.0};
-  Material& m = sb.scene.material;
-  m.normal_stiffness_n_m = 1e8;
-  m.shear_stiffness_n_m = 0.0;
-  m.friction_angle_deg = 0.0;
-  const double zeta = 0.1;
-  m.normal_damping_ratio = zeta;
-  m.clip_tension = false;
-  const double r = 0.1, v0 = 1.0;
-  sb.disc({-r - 0.0123, 0.0}, r, {v0, 0.0});
-  sb.disc({r + 0.0123, 0.0}, r, {-v0, 0.0});
+  const double zeta = 0.1, v0 = 1.0;
+  const double omega_n = testing::two_disc_impact(sb, zeta, false, 0.0246, 0.1, v0);
   const Scene& scene = sb.finalize();
-  const double mstar = 0.5 * scene.bodies[0].mass_kg;
-  const double omega_n = std::sqrt(m.normal_stiffness_n_m / mstar);
   const double tc = M_PI / (omega_n * std::sqrt(1.0 - zeta * zeta));
   const double dt = tc / steps_per_contact;
   StepperChoice c = arkode_choice("classic-rk4", dt);

@@ -43,20 +43,11 @@ double closed_form_restitution(double zeta, double omega_n, bool clip) {
 
 ImpactResult run_impact(double zeta, bool clip, double dt_over_tc, double& omega_n_out, double& tc_out) {
   testing::SceneBuilder sb;
-  sb.scene.gravity_m_s2 = {0.0, 0.0};
-  sb.scene.domain = {-10.0, 10.0, -10.0, 10.0};
-  Material& m = sb.scene.material;
-  m.normal_stiffness_n_m = 1e8;
-  m.shear_stiffness_n_m = 0.0;
-  m.friction_angle_deg = 0.0;
-  m.normal_damping_ratio = zeta;
-  m.clip_tension = clip;
   const double r = 0.1, v0 = 1.0;
-  sb.disc({-0.2, 0.0}, r, {v0, 0.0});
-  sb.disc({0.2, 0.0}, r, {-v0, 0.0});
+  const double omega_n = testing::two_disc_impact(sb, zeta, clip, 0.2, r, v0);
   const Scene& scene = sb.finalize();
+  const Material& m = scene.material;
   const double mstar = 0.5 * scene.bodies[0].mass_kg;
-  const double omega_n = std::sqrt(m.normal_stiffness_n_m / mstar);
   const double tc = closed_form_duration(zeta, omega_n, clip);
   omega_n_out = omega_n;
   tc_out = tc;

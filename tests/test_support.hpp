@@ -1,6 +1,7 @@
 // Small scene builders shared by the physics tests.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -81,6 +82,25 @@ inline void add_gas(SceneBuilder& sb, int count, std::uint64_t seed) {
     const double y = sb.scene.domain.ymin_m + pitch * (1 + i / per_row);
     sb.disc({x, y}, r, {0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)});
   }
+}
+
+// Two equal discs of radius r approaching head on at v0 each, surfaces `gap` apart, no gravity, no
+// friction, normal damping ratio zeta (VERIFICATION.md sec. 1). Returns omega_n = sqrt(kn / m*),
+// m* = m / 2.
+inline double two_disc_impact(SceneBuilder& sb, double zeta, bool clip, double gap, double r = 0.1,
+                              double v0 = 1.0) {
+  sb.scene.gravity_m_s2 = {0.0, 0.0};
+  sb.scene.domain = {-10.0, 10.0, -10.0, 10.0};
+  Material& m = sb.scene.material;
+  m.normal_stiffness_n_m = 1e8;
+  m.shear_stiffness_n_m = 0.0;
+  m.friction_angle_deg = 0.0;
+  m.normal_damping_ratio = zeta;
+  m.clip_tension = clip;
+  sb.disc({-r - 0.5 * gap, 0.0}, r, {v0, 0.0});
+  sb.disc({r + 0.5 * gap, 0.0}, r, {-v0, 0.0});
+  const double mstar = 0.5 * sb.scene.bodies[0].mass_kg;
+  return std::sqrt(m.normal_stiffness_n_m / mstar);
 }
 
 inline std::unique_ptr<CentralDifference> central_difference(const Scene& scene, const BodyStateArray& s,
