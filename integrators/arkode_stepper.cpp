@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "arkode_tables.hpp"
+#include "arkode_vector_ops.hpp"
 #include "butcher_tables.hpp"
 #include "narrow_phase.hpp"
 
@@ -137,45 +138,16 @@ struct ArkodeStepper::Impl {
   }
 
   // Wraps y_data. The fused vector kernels (one pass over memory for a linear combination of the
-  // stages instead of one N_VLinearSum per term) are off by default in NVECTOR_SERIAL; ARKODE's
-  // clones of y inherit them. At N = 1e4 the state is ~0.7 MB, so passes over memory matter.
-  // The linear combination also skips the terms whose coefficient is zero (skip_zero_terms below).
+  // stages instead of one N_VLinearSum per term) are off by default in NVECTOR_SERIAL, and Debian's
+  // build of its loops is unoptimised: the element-wise operations are replaced by those of
+  // arkode_vector_ops.hpp (which also skip linear-combination terms of zero coefficient). ARKODE's
+  // clones of y inherit both. At N = 1e4 the state is ~0.7 MB, so passes over memory matter.
   void wrap_state(const char* what) {
     y = N_VMake_Serial(static_cast<sunindextype>(size()), y_data.data(), ctx);
     if (!y) throw std::runtime_error(std::string("ARKODE: N_VMake_Serial failed") + what);
     if (N_VEnableFusedOps_Serial(y, SUNTRUE) != 0)
       throw std::runtime_error(std::string("ARKODE: N_VEnableFusedOps_Serial failed") + what);
-    y->ops->nvlinearcombination = skip_zero_terms;
-  }
-
-  // N_VLinearCombination z = sum c_j X_j without the terms of zero coefficient. ERKStep passes every
-  // A[i][j], j < i, of a stage, and most are zero in the common tables (classic-rk4: 3 of 6; the stage
-  // combinations of classic-rk4 with its FSAL stage read 20 vectors a step, 16 without the zeros), and
-  // each term is a pass over the whole state. Dropping a term c X with c = 0 removes an exact +0 from
-  // every sum, in the same order otherwise, so the result is the same (but for NaN/inf in X, which then
-  // no longer propagate from a term that does not count). A term X_j == z is kept first, as
-  // N_VLinearCombination_Serial requires for its in-place form.
-  static int skip_zero_terms(int nvec, realtype* c, N_Vector* X, N_Vector z) {
-    constexpr int kMax = 64;
-    if (nvec > kMax) return N_VLinearCombination_Serial(nvec, c, X, z);
-    realtype kept_c[kMax];
-    N_Vector kept_x[kMax];
-    int m = 0;
-    for (int j = 0; j < nvec; ++j)
-      if (X[j] == z && c[j] != 0.0) {
-        kept_c[m] = c[j];
-        kept_x[m++] = X[j];
-      }
-    for (int j = 0; j < nvec; ++j)
-      if (X[j] != z && c[j] != 0.0) {
-        kept_c[m] = c[j];
-        kept_x[m++] = X[j];
-      }
-    if (m == 0) {
-      N_VConst_Serial(0.0, z);
-      return 0;
-    }
-    return N_VLinearCombination_Serial(m, kept_c, kept_x, z);
+    install_arkode_vector_ops(y);
   }
 
   [[noreturn]] void fail(const char* call, int flag) {

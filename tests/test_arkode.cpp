@@ -8,6 +8,7 @@
 
 #include "arkode_stepper.hpp"
 #include "arkode_tables.hpp"
+#include "arkode_vector_ops.hpp"
 #include "critical_time_step.hpp"
 #include "make_stepper.hpp"
 #include "test_support.hpp"
@@ -320,3 +321,17 @@ TEST(ArkodeChoice, BadChoicesAreRefusedWithTheValidNames) {
 
 }  // namespace
 }  // namespace dem2d
+
+// The adapter runs ERKStep on its own N_Vector operations (arkode_vector_ops.hpp), because Debian's
+// NVECTOR_SERIAL is built unoptimised. They must compute what the module computes: every operation is
+// compared with its N_V*_Serial original on the same vectors, bit for bit (tolerance zero: the same
+// operations in the same order round the same way).
+TEST(ArkodeVectorOps, EveryReplacedOperationMatchesNvectorSerialBitForBit) {
+  // 1031 values: not a multiple of the 512-value block of the linear combination.
+  for (std::size_t n : {std::size_t{1}, std::size_t{1031}, std::size_t{4096}}) {
+    const std::vector<std::string> bad = dem2d::arkode_vector_ops_mismatches(n);
+    std::string names;
+    for (const std::string& b : bad) names += b + "; ";
+    EXPECT_TRUE(bad.empty()) << "length " << n << ": " << names;
+  }
+}

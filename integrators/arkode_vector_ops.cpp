@@ -1,0 +1,393 @@
+// Serial N_Vector operations compiled with the project (see arkode_vector_ops.hpp).
+#include "arkode_vector_ops.hpp"
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+
+namespace dem2d {
+
+namespace {
+
+inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
+inline realtype* data(N_Vector v) { return NV_DATA_S(v); }
+
+// z = a x + b y. NVECTOR_SERIAL forms a (x + y) when a == b and a (x - y) when a == -b (unless a or b
+// is +-1, where every form it uses rounds as a x + b y); the same forms are used here, so the rounding
+// is the module's.
+void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  const realtype* yd = data(y);
+  realtype* zd = data(z);
+  const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
+  if (!unit && a == b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
+  } else if (!unit && a == -b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
+  } else {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  }
+}
+
+void constant(realtype c, N_Vector z) {
+  realtype* zd = data(z);
+  std::fill(zd, zd + length(z), c);
+}
+
+void product(N_Vector x, N_Vector y, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  const realtype* yd = data(y);
+  realtype* zd = data(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
+}
+
+void divide(N_Vector x, N_Vector y, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  const realtype* yd = data(y);
+  realtype* zd = data(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
+}
+
+void scale(realtype c, N_Vector x, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  realtype* zd = data(z);
+  if (c == 1.0) {
+    if (zd != xd) std::copy(xd, xd + n, zd);
+    return;
+  }
+  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
+}
+
+void absolute(N_Vector x, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  realtype* zd = data(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
+}
+
+void inverse(N_Vector x, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  realtype* zd = data(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
+}
+
+void add_constant(N_Vector x, realtype b, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  realtype* zd = data(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + b;
+}
+
+realtype dot_product(N_Vector x, N_Vector y) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  const realtype* yd = data(y);
+  realtype sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i) sum += xd[i] * yd[i];
+  return sum;
+}
+
+realtype max_norm(N_Vector x) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  realtype max = 0.0;
+  for (sunindextype i = 0; i < n; ++i)
+    if (std::abs(xd[i]) > max) max = std::abs(xd[i]);
+  return max;
+}
+
+realtype weighted_square_sum(N_Vector x, N_Vector w) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  const realtype* wd = data(w);
+  realtype sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i) {
+    const realtype p = xd[i] * wd[i];
+    sum += p * p;
+  }
+  return sum;
+}
+
+realtype weighted_square_sum_mask(N_Vector x, N_Vector w, N_Vector id) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  const realtype* wd = data(w);
+  const realtype* idd = data(id);
+  realtype sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i)
+    if (idd[i] > 0.0) {
+      const realtype p = xd[i] * wd[i];
+      sum += p * p;
+    }
+  return sum;
+}
+
+realtype wrms_norm(N_Vector x, N_Vector w) {
+  return std::sqrt(weighted_square_sum(x, w) / static_cast<realtype>(length(x)));
+}
+
+realtype wrms_norm_mask(N_Vector x, N_Vector w, N_Vector id) {
+  return std::sqrt(weighted_square_sum_mask(x, w, id) / static_cast<realtype>(length(x)));
+}
+
+realtype minimum(N_Vector x) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  realtype min = xd[0];
+  for (sunindextype i = 1; i < n; ++i)
+    if (xd[i] < min) min = xd[i];
+  return min;
+}
+
+realtype wl2_norm(N_Vector x, N_Vector w) { return std::sqrt(weighted_square_sum(x, w)); }
+
+realtype l1_norm(N_Vector x) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  realtype sum = 0.0;
+  for (sunindextype i = 0; i < n; ++i) sum += std::abs(xd[i]);
+  return sum;
+}
+
+void compare(realtype c, N_Vector x, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  realtype* zd = data(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]) >= c ? 1.0 : 0.0;
+}
+
+booleantype inverse_test(N_Vector x, N_Vector z) {
+  const sunindextype n = length(z);
+  const realtype* xd = data(x);
+  realtype* zd = data(z);
+  booleantype no_zero = SUNTRUE;
+  for (sunindextype i = 0; i < n; ++i) {
+    if (xd[i] == 0.0)
+      no_zero = SUNFALSE;
+    else
+      zd[i] = 1.0 / xd[i];
+  }
+  return no_zero;
+}
+
+// z = sum_j c_j X_j over the terms with c_j != 0, left to right. A term X_j == z is taken first (the
+// in-place form of N_VLinearCombination_Serial, which requires it to be X_0). Blocks of kBlock values
+// keep the block of z in the L1 cache while each term is added to it.
+int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
+  constexpr int kMaxTerms = 64;
+  if (nvec > kMaxTerms) return N_VLinearCombination_Serial(nvec, c, X, z);
+  realtype kept_c[kMaxTerms];
+  const realtype* kept_x[kMaxTerms];
+  int m = 0;
+  for (int j = 0; j < nvec; ++j)
+    if (X[j] == z && c[j] != 0.0) {
+      kept_c[m] = c[j];
+      kept_x[m++] = data(X[j]);
+    }
+  for (int j = 0; j < nvec; ++j)
+    if (X[j] != z && c[j] != 0.0) {
+      kept_c[m] = c[j];
+      kept_x[m++] = data(X[j]);
+    }
+  realtype* zd = data(z);
+  const sunindextype n = length(z);
+  if (m == 0) {
+    std::fill(zd, zd + n, 0.0);
+    return 0;
+  }
+  constexpr sunindextype kBlock = 512;
+  for (sunindextype begin = 0; begin < n; begin += kBlock) {
+    const sunindextype end = std::min(n, begin + kBlock);
+    realtype* __restrict zb = zd + begin;
+    const sunindextype len = end - begin;
+    const realtype* x0 = kept_x[0] + begin;  // may be z itself (element-wise, so in place is safe)
+    for (sunindextype i = 0; i < len; ++i) zb[i] = kept_c[0] * x0[i];
+    for (int j = 1; j < m; ++j) {
+      const realtype cj = kept_c[j];
+      const realtype* __restrict xj = kept_x[j] + begin;
+      for (sunindextype i = 0; i < len; ++i) zb[i] += cj * xj[i];
+    }
+  }
+  return 0;
+}
+
+// Z_j = a_j x + Y_j, j < nvec.
+int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  const sunindextype n = length(x);
+  const realtype* xd = data(x);
+  for (int j = 0; j < nvec; ++j) {
+    const realtype* yd = data(Y[j]);
+    realtype* zd = data(Z[j]);
+    const realtype aj = a[j];
+    for (sunindextype i = 0; i < n; ++i) zd[i] = aj * xd[i] + yd[i];
+  }
+  return 0;
+}
+
+}  // namespace
+
+void install_arkode_vector_ops(N_Vector v) {
+  N_Vector_Ops ops = v->ops;
+  ops->nvlinearsum = linear_sum;
+  ops->nvconst = constant;
+  ops->nvprod = product;
+  ops->nvdiv = divide;
+  ops->nvscale = scale;
+  ops->nvabs = absolute;
+  ops->nvinv = inverse;
+  ops->nvaddconst = add_constant;
+  ops->nvdotprod = dot_product;
+  ops->nvmaxnorm = max_norm;
+  ops->nvwrmsnorm = wrms_norm;
+  ops->nvwrmsnormmask = wrms_norm_mask;
+  ops->nvmin = minimum;
+  ops->nvwl2norm = wl2_norm;
+  ops->nvl1norm = l1_norm;
+  ops->nvcompare = compare;
+  ops->nvinvtest = inverse_test;
+  ops->nvlinearcombination = linear_combination;
+  ops->nvscaleaddmulti = scale_add_multi;
+  // Local reductions: on one process they are the reductions themselves.
+  ops->nvdotprodlocal = dot_product;
+  ops->nvmaxnormlocal = max_norm;
+  ops->nvminlocal = minimum;
+  ops->nvl1normlocal = l1_norm;
+  ops->nvinvtestlocal = inverse_test;
+  ops->nvwsqrsumlocal = weighted_square_sum;
+  ops->nvwsqrsummasklocal = weighted_square_sum_mask;
+}
+
+namespace {
+
+bool same_bits(N_Vector a, N_Vector b) {
+  return length(a) == length(b) &&
+         std::memcmp(data(a), data(b), sizeof(realtype) * static_cast<std::size_t>(length(a))) == 0;
+}
+bool same_bits(realtype a, realtype b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  const auto n = static_cast<sunindextype>(n_values);
+  std::vector<N_Vector> v;
+  for (int i = 0; i < 9; ++i) v.push_back(N_VNew_Serial(n, ctx));
+  N_Vector x = v[0], y = v[1], w = v[2], id = v[3], ref = v[4], ours = v[5], f1 = v[6], f2 = v[7], f3 = v[8];
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (sunindextype i = 0; i < n; ++i) {
+    data(x)[i] = i % 17 == 0 ? 0.0 : u(rng);  // zeros for the inverse test
+    data(y)[i] = u(rng) * 1e3;
+    data(w)[i] = std::abs(u(rng)) + 0.1;
+    data(id)[i] = i % 3 == 0 ? 0.0 : 1.0;
+    data(f1)[i] = u(rng);
+    data(f2)[i] = u(rng) * 1e-3;
+    data(f3)[i] = u(rng) * 1e6;
+  }
+  std::vector<std::string> bad;
+  const auto check = [&](bool same, const std::string& name) {
+    if (!same) bad.push_back(name);
+  };
+  const auto fill = [&](N_Vector z, double c) { std::fill(data(z), data(z) + n, c); };
+
+  const double pairs[][2] = {{1, 1},     {1, -1},  {-1, 1},  {-1, -1},  {2.5, 2.5}, {2.5, -2.5},
+                             {0.3, 0.7}, {1, 0.5}, {0.5, 1}, {-1, 0.5}, {0.5, -1}};
+  for (const auto& ab : pairs) {
+    N_VLinearSum_Serial(ab[0], x, ab[1], y, ref);
+    linear_sum(ab[0], x, ab[1], y, ours);
+    check(same_bits(ref, ours), "linear_sum " + std::to_string(ab[0]) + " " + std::to_string(ab[1]));
+    // In place into y (the module's axpy when b = 1).
+    N_VScale_Serial(1.0, y, ref);
+    N_VScale_Serial(1.0, y, ours);
+    N_VLinearSum_Serial(ab[0], x, ab[1], ref, ref);
+    linear_sum(ab[0], x, ab[1], ours, ours);
+    check(same_bits(ref, ours), "linear_sum in place " + std::to_string(ab[0]) + " " + std::to_string(ab[1]));
+  }
+  N_VConst_Serial(0.25, ref);
+  constant(0.25, ours);
+  check(same_bits(ref, ours), "const");
+  N_VProd_Serial(x, y, ref);
+  product(x, y, ours);
+  check(same_bits(ref, ours), "prod");
+  N_VDiv_Serial(y, w, ref);
+  divide(y, w, ours);
+  check(same_bits(ref, ours), "div");
+  for (double c : {1.0, -1.0, 0.37}) {
+    N_VScale_Serial(c, x, ref);
+    scale(c, x, ours);
+    check(same_bits(ref, ours), "scale " + std::to_string(c));
+  }
+  N_VAbs_Serial(x, ref);
+  absolute(x, ours);
+  check(same_bits(ref, ours), "abs");
+  N_VInv_Serial(w, ref);
+  inverse(w, ours);
+  check(same_bits(ref, ours), "inv");
+  N_VAddConst_Serial(x, 0.7, ref);
+  add_constant(x, 0.7, ours);
+  check(same_bits(ref, ours), "addconst");
+  check(same_bits(N_VDotProd_Serial(x, y), dot_product(x, y)), "dotprod");
+  check(same_bits(N_VMaxNorm_Serial(y), max_norm(y)), "maxnorm");
+  check(same_bits(N_VWrmsNorm_Serial(y, w), wrms_norm(y, w)), "wrmsnorm");
+  check(same_bits(N_VWrmsNormMask_Serial(y, w, id), wrms_norm_mask(y, w, id)), "wrmsnormmask");
+  check(same_bits(N_VMin_Serial(y), minimum(y)), "min");
+  check(same_bits(N_VWL2Norm_Serial(y, w), wl2_norm(y, w)), "wl2norm");
+  check(same_bits(N_VL1Norm_Serial(y), l1_norm(y)), "l1norm");
+  check(same_bits(N_VWSqrSumLocal_Serial(y, w), weighted_square_sum(y, w)), "wsqrsumlocal");
+  check(same_bits(N_VWSqrSumMaskLocal_Serial(y, w, id), weighted_square_sum_mask(y, w, id)),
+        "wsqrsummasklocal");
+  N_VCompare_Serial(0.5, x, ref);
+  compare(0.5, x, ours);
+  check(same_bits(ref, ours), "compare");
+  fill(ref, -3.0);
+  fill(ours, -3.0);
+  const booleantype ref_ok = N_VInvTest_Serial(x, ref);
+  const booleantype ours_ok = inverse_test(x, ours);
+  check(ref_ok == ours_ok && same_bits(ref, ours), "invtest");
+
+  // Linear combinations: out of place, with zero coefficients (dropped here, kept by the module:
+  // an exact +0 either way), and in place with c_0 = 1 and c_0 != 1.
+  {
+    realtype c[] = {0.5, 0.0, -1.25, 2.0, 0.0};
+    N_Vector X[] = {x, y, f1, f2, f3};
+    N_VLinearCombination_Serial(5, c, X, ref);
+    linear_combination(5, c, X, ours);
+    check(same_bits(ref, ours), "linear_combination");
+  }
+  for (double c0 : {1.0, 0.75}) {
+    N_VScale_Serial(1.0, y, ref);
+    N_VScale_Serial(1.0, y, ours);
+    realtype c[] = {c0, 0.125, -3.0, 0.5};
+    N_Vector Xr[] = {ref, f1, f2, f3};
+    N_Vector Xo[] = {ours, f1, f2, f3};
+    N_VLinearCombination_Serial(4, c, Xr, ref);
+    linear_combination(4, c, Xo, ours);
+    check(same_bits(ref, ours), "linear_combination in place c0 " + std::to_string(c0));
+  }
+  {
+    realtype a[] = {0.5, -2.0};
+    N_Vector Y[] = {f1, f2};
+    N_Vector Zr[] = {ref, id};
+    N_Vector Zo[] = {ours, w};
+    N_VScaleAddMulti_Serial(2, a, x, Y, Zr);
+    scale_add_multi(2, a, x, Y, Zo);
+    check(same_bits(ref, ours) && same_bits(id, w), "scaleaddmulti");
+  }
+  for (N_Vector e : v) N_VDestroy(e);
+  SUNContext_Free(&ctx);
+  return bad;
+}
+
+}  // namespace dem2d

@@ -1,0 +1,36 @@
+// The N_Vector operations ARKODE runs on the adapter's state, compiled with this project.
+//
+// Debian 12's libsundials-dev 6.4.1 ships NVECTOR_SERIAL built without optimisation (its loops keep
+// the index on the stack: about 14 instructions per element for a copy, 50 per element for a
+// five-term linear combination, measured with callgrind). At N = 1e4 discs the state holds ~8e4
+// values, and ERKStep makes about ten passes over it per step, so these operations cost more than
+// the force evaluations they surround. install_arkode_vector_ops() replaces the element-wise
+// operations of a serial vector by loops compiled here (Release: -O3); ARKODE's clones of the
+// vector copy its ops table and so inherit them.
+//
+// Each operation computes what the NVECTOR_SERIAL documentation defines (SUNDIALS 6.4 user guide,
+// "Description of the NVECTOR operations"), element by element in index order; reductions add in
+// index order, as the serial module does, so results do not depend on any blocking.
+// The linear combination also drops the terms whose coefficient is zero (an exact +0 in every sum)
+// and adds the remaining terms left to right, the order of N_VLinearCombination_Serial.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+struct _generic_N_Vector;
+typedef struct _generic_N_Vector* N_Vector;  // as sundials_nvector.h declares it
+
+namespace dem2d {
+
+// Replaces the element-wise and reduction operations of a serial N_Vector (N_VMake_Serial) by the
+// ones of this file. The vector array operations are left as they are (ERKStep does not use them).
+void install_arkode_vector_ops(N_Vector v);
+
+// For tests: runs every replaced operation and its NVECTOR_SERIAL original on the same pseudo-random
+// vectors of the given length (aliased and not, with the coefficient cases the module treats apart)
+// and returns the names of the cases whose results differ in any bit.
+std::vector<std::string> arkode_vector_ops_mismatches(std::size_t length);
+
+}  // namespace dem2d
