@@ -16,6 +16,9 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 # std::sqrt need not set errno (nothing reads it): the square root becomes one instruction instead of a
 # branch to the library call. IEEE results are unchanged (studies/bench/RESULTS.md, round 3).
 add_compile_options(-fno-math-errno)
+# No contraction of a * b + c into one rounding: the vector lanes of disc_force_lanes.cpp (compiled also
+# for AVX2 and AVX-512, which have FMA) must round as the scalar passes do.
+add_compile_options(-ffp-contract=off)
 if(DEM2D_WERROR)
   add_compile_options(-Werror)
 endif()

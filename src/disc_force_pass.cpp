@@ -7,6 +7,8 @@
 #include <array>
 #include <cmath>
 
+#include "disc_force_lanes.hpp"
+
 namespace dem2d {
 
 namespace {
@@ -237,6 +239,11 @@ void evaluate_disc_slots(const Scene& scene, const StateView& state, const Conta
   const bool increment = request.form == ShearForm::increment;
   const bool store = out.force == nullptr;
   const bool record = out.normal_force != nullptr || out.shear_force != nullptr;
+  if (increment && !record && force_pass_options().disc_lanes &&
+      disc_lanes_supported()) {  // the stepper's pass (same bits)
+    evaluate_disc_slots_in_lanes(scene, state, list, request, radius_m, out, result, acc);
+    return;
+  }
   // One instantiation per combination, so the loop carries no test of these per slot.
   if (record) {
     if (increment && !store)

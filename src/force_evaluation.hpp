@@ -166,6 +166,9 @@ struct ForcePassOptions {
   // With both of the above, scenes of plain discs, serial, either form: the specialised pass of
   // disc_force_pass.hpp (same bits).
   bool disc_kernel = true;
+  // With the disc kernel, the increment form without records in blocks of vector lanes
+  // (disc_force_lanes.hpp; same bits).
+  bool disc_lanes = true;
   bool threaded = false;  // OpenMP over slots when omp_get_max_threads() > 1 (off: see RESULTS.md)
   std::size_t min_parallel_slots = 2048;  // below this the pass stays serial
 };

@@ -95,9 +95,9 @@ TEST(Threading, FixedThreadCountReproducesBits) {
 }
 
 // The plain-disc path (circles only: centres placed into a compact array, pairs certainly apart skipped
-// before the square root), the circle fast path and the plain-disc kernel (disc_force_pass.hpp) compute
-// the generic dispatch's arithmetic: the same bits, serial and threaded; the serial ones also give the
-// same ledger bits (same sums in the same order).
+// before the square root), the circle fast path, the plain-disc kernel (disc_force_pass.hpp) and its
+// block-of-lanes form (disc_force_lanes.hpp) compute the generic dispatch's arithmetic: the same bits,
+// serial and threaded; the serial ones also give the same ledger bits (same sums in the same order).
 TEST(Threading, PlainDiscPathEqualsGenericBits) {
   ForcePassOptions generic;
   generic.circle_fast_path = false;
@@ -109,15 +109,22 @@ TEST(Threading, PlainDiscPathEqualsGenericBits) {
   plain.plain_disc_path = true;
   ForcePassOptions kernel = plain;
   kernel.disc_kernel = true;
+  kernel.disc_lanes = false;
+  ForcePassOptions lanes = kernel;
+  lanes.disc_lanes = true;
   const Outcome reference = run(1, false, generic);
-  const Outcome serial[] = {run(1, false, circle), run(1, false, plain), run(1, false, kernel)};
+  const Outcome serial[] = {run(1, false, circle), run(1, false, plain), run(1, false, kernel),
+                            run(1, false, lanes)};
   for (const Outcome& other : serial) {
     EXPECT_EQ(std::memcmp(&reference.row.energy_error_j, &other.row.energy_error_j, sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(&reference.row.damping_j, &other.row.damping_j, sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(&reference.row.slip_j, &other.row.slip_j, sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(&reference.row.spring_j, &other.row.spring_j, sizeof(double)), 0);
   }
-  for (const Outcome& other : {serial[0], serial[1], serial[2], run(2, true)}) {
+  ForcePassOptions threaded_scalar;  // the threaded pass on the one-slot-at-a-time kernel
+  threaded_scalar.disc_lanes = false;
+  for (const Outcome& other :
+       {serial[0], serial[1], serial[2], serial[3], run(2, true), run(2, true, threaded_scalar)}) {
     ASSERT_EQ(reference.state.data.size(), other.state.data.size());
     EXPECT_EQ(std::memcmp(reference.state.data.data(), other.state.data.data(),
                           reference.state.data.size() * sizeof(double)),

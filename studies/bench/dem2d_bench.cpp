@@ -589,6 +589,7 @@ int main(int argc, char** argv) {
           before.circle_fast_path = false;
           before.plain_disc_path = false;
           before.disc_kernel = false;
+          before.disc_lanes = false;
           before.threaded = false;
           dem2d::set_force_pass_options(before);
           print_line("before (generic)", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
@@ -600,8 +601,12 @@ int main(int argc, char** argv) {
           dem2d::set_force_pass_options(fast);
           print_line("+ plain-disc path", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
           fast.disc_kernel = true;
+          fast.disc_lanes = false;
           dem2d::set_force_pass_options(fast);
           print_line("+ disc kernel", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
+          fast.disc_lanes = true;
+          dem2d::set_force_pass_options(fast);
+          print_line("+ kernel in lanes", n, run_central_difference(bed, warmup, steps, rss0, o.skin_m), t);
         }
         dem2d::ForcePassOptions all;
         all.threaded = t > 1;  // the threaded pass (off by default in the library)

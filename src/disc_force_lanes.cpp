@@ -1,0 +1,351 @@
+// The plain-disc increment pass in blocks of lanes (see disc_force_lanes.hpp). Every expression of the
+// law pass is the expression of disc_slots() (disc_force_pass.cpp), operand for operand; the comments
+// name the line it mirrors.
+#include "disc_force_lanes.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define DEM2D_DISC_LANES 1
+#else
+#define DEM2D_DISC_LANES 0
+#endif
+
+namespace dem2d {
+
+#if DEM2D_DISC_LANES
+
+namespace {
+
+constexpr std::size_t kL = kDiscLanes;
+
+// One block: what the gather writes, what the law pass writes.
+struct Lanes {
+  // In. is_wall: 1 for a wall slot, 0 for a pair (a double, so the law pass selects on vector lanes).
+  alignas(64) double is_wall[kL];
+  alignas(64) double xa[kL], ya[kL], ra[kL], xb[kL], yb[kL], rb[kL];
+  alignas(64) double wnx[kL], wny[kL], wpx[kL], wpy[kL];  // wall: inward normal and a point on it
+  alignas(64) double vax[kL], vay[kL], wa[kL], vbx[kL], vby[kL], wb[kL];
+  alignas(64) double dvax[kL], dvay[kL], dwa[kL], dvbx[kL], dvby[kL], dwb[kL];
+  alignas(64) double cn[kL], cs[kL];
+  alignas(64) double pu[kL], pnd[kL], psd[kL], pss[kL];  // committed history
+  // Out.
+  alignas(64) double overlap[kL];
+  alignas(64) double fbx[kL], fby[kL], ta[kL], tb[kL];
+  alignas(64) double fnd[kL], ftd[kL], fts[kL], un[kL];
+  alignas(64) double spring1[kL], spring2[kL], damp_act[kL], slip_act[kL], damp_end[kL], slip_end[kL];
+  // Scatter bookkeeping.
+  std::uint32_t a[kL], b[kL];
+  bool had[kL];
+};
+
+struct LawConstants {
+  double dt, kn_pair, kn_wall, ks, mu;
+  bool clip_pair, tangential, has_dashpot_velocity;
+};
+
+// The law pass on AVX2 registers of four lanes (GCC vector extensions): every operation below is one
+// IEEE operation per lane, in the order of disc_slots(); a select (m ? a : b) takes both outcomes'
+// values and keeps one, which is what each branch of disc_slots() computes.
+typedef double V __attribute__((vector_size(32)));
+typedef long long M __attribute__((vector_size(32)));  // lane masks: all ones (true) or zero
+
+__attribute__((target("avx2"))) inline V load(const double* p) { return *reinterpret_cast<const V*>(p); }
+__attribute__((target("avx2"))) inline void store(double* p, V v) { *reinterpret_cast<V*>(p) = v; }
+__attribute__((target("avx2"))) inline V splat(double x) { return V{x, x, x, x}; }
+__attribute__((target("avx2"))) inline M mask(bool b) { return b ? M{-1, -1, -1, -1} : M{0, 0, 0, 0}; }
+__attribute__((target("avx2"))) inline V sel(M m, V a, V b) { return m ? a : b; }
+__attribute__((target("avx2"))) inline V abs_of(V x) {  // std::abs: clear the sign bit
+  return reinterpret_cast<V>(reinterpret_cast<M>(x) & ~reinterpret_cast<M>(splat(-0.0)));
+}
+__attribute__((target("avx2"))) inline V copysign_of(V magnitude, V sign) {  // std::copysign
+  const M s = reinterpret_cast<M>(splat(-0.0));
+  return reinterpret_cast<V>((reinterpret_cast<M>(magnitude) & ~s) | (reinterpret_cast<M>(sign) & s));
+}
+
+__attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
+  const V dt = splat(c.dt), ks = splat(c.ks), mu = splat(c.mu), kn_pair = splat(c.kn_pair),
+          kn_wall = splat(c.kn_wall), zero = splat(0.0), one = splat(1.0), half = splat(0.5);
+  const M clip_pair = mask(c.clip_pair), friction = mask(c.tangential),
+          dashpot_v = mask(c.has_dashpot_velocity);
+  const M ks_positive = mask(c.ks > 0.0);
+  for (std::size_t j = 0; j < kL; j += 4) {
+    const M wall = load(L.is_wall + j) != zero;
+    const V xa = load(L.xa + j), ya = load(L.ya + j), ra = load(L.ra + j);
+    const V xb = load(L.xb + j), yb = load(L.yb + j), rb = load(L.rb + j);
+    // Pair: circle_circle(). gap = xb - xa; gap2 = dot(gap, gap).
+    const V gx = xb - xa, gy = yb - ya;
+    const V g2 = gx * gx + gy * gy;
+    const V distance = __builtin_ia32_sqrtpd256(g2);
+    const V inv = one / distance;
+    const M spread = distance > splat(1e-150);
+    const V pnx = sel(spread, inv * gx, one);  // normal = gap * (1.0 / distance)
+    const V pny = sel(spread, inv * gy, zero);
+    const V pov = ra + rb - distance;
+    // Wall: point_vs_wall(). height = dot(xa - w.point, w.inward_normal); overlap = ra + 0.0 - height.
+    const V wnx = load(L.wnx + j), wny = load(L.wny + j);
+    const V height = (xa - load(L.wpx + j)) * wnx + (ya - load(L.wpy + j)) * wny;
+    const V wov = ra + zero - height;
+    const V nx = sel(wall, -wnx, pnx);
+    const V ny = sel(wall, -wny, pny);
+    const V ov = sel(wall, wov, pov);
+    // point = xa + normal * (ra - 0.5 overlap); t_ab = perp(normal); arms from the centres.
+    const V s = ra - half * ov;
+    const V px = xa + s * nx, py = ya + s * ny;
+    const V tx = -ny, ty = nx;
+    const V aax = px - xa, aay = py - ya;
+    const V abx = px - xb, aby = py - yb;
+    // va = v_a + cross(w_a, arm_a); vb likewise (0 for a wall); v_rel = vb - va.
+    const V wa = load(L.wa + j), wb = load(L.wb + j);
+    const V vax = load(L.vax + j) + -wa * aay, vay = load(L.vay + j) + wa * aax;
+    const V vbx = sel(wall, zero, load(L.vbx + j) + -wb * aby);
+    const V vby = sel(wall, zero, load(L.vby + j) + wb * abx);
+    const V vrx = vbx - vax, vry = vby - vay;
+    const V vn = vrx * nx + vry * ny;
+    const V vt = vrx * tx + vry * ty;
+    // v_rel_d = -(dv_a + cross(dw_a, arm_a)) (+ dv_b + cross(dw_b, arm_b) for a pair).
+    const V dwa = load(L.dwa + j), dwb = load(L.dwb + j);
+    const V dax = -(load(L.dvax + j) + -dwa * aay), day = -(load(L.dvay + j) + dwa * aax);
+    const V rdx = sel(wall, dax, dax + (load(L.dvbx + j) + -dwb * aby));
+    const V rdy = sel(wall, day, day + (load(L.dvby + j) + dwb * abx));
+    const V vnd = sel(dashpot_v, rdx * nx + rdy * ny, vn);
+    const V vtd = sel(dashpot_v, rdx * tx + rdy * ty, vt);
+    // normal_force().
+    const V kn = sel(wall, kn_wall, kn_pair);
+    const V cn = sel(wall, zero, load(L.cn + j));
+    const V fn_spring = kn * ov;
+    const V fn_trial = fn_spring + cn * -vnd;
+    const V fn_total = sel((wall | clip_pair) & (fn_trial < zero), zero, fn_trial);
+    const V fn_damping = fn_total - fn_spring;
+    // tangential_force_increment() and coulomb_split().
+    const V pu = load(L.pu + j);
+    const V u = pu + vt * dt;
+    const V spring = -ks * u;
+    const V damping = -load(L.cs + j) * vtd;
+    const V cap = mu * sel(fn_total < zero, zero, fn_total);  // std::max(fn_total, 0.0)
+    const V trial = spring + damping;
+    const M stick = abs_of(trial) <= cap;
+    const V slide_force = copysign_of(cap, trial);
+    const V slide_u = sel(ks_positive, -slide_force / ks, zero);
+    const M tangential = ~wall & friction;
+    const V ft_total = sel(tangential, sel(stick, trial, slide_force), zero);
+    const V ft_spring = sel(tangential, sel(stick, spring, slide_force), zero);
+    const V ft_damping = sel(tangential, sel(stick, damping, zero), zero);
+    const V u_new = sel(tangential, sel(stick, u, slide_u), zero);
+    // force_on_b = fn_total normal + ft_total t_ab; torques cross(arm, force_on_b).
+    const V fbx = fn_total * nx + ft_total * tx;
+    const V fby = fn_total * ny + ft_total * ty;
+    store(L.fbx + j, fbx);
+    store(L.fby + j, fby);
+    store(L.ta + j, aax * fby - aay * fbx);
+    store(L.tb + j, abx * fby - aby * fbx);
+    store(L.overlap + j, ov);
+    store(L.fnd + j, fn_damping);
+    store(L.ftd + j, ft_damping);
+    store(L.fts + j, ft_spring);
+    store(L.un + j, u_new);
+    // The ledger terms, in contact and just ended (energy_ledger.hpp).
+    const V pnd = load(L.pnd + j), psd = load(L.psd + j), pss = load(L.pss + j);
+    store(L.spring1 + j, half * kn * ov * ov);
+    store(L.spring2 + j, half * ks * u_new * u_new);
+    store(L.damp_act + j, half * (pnd + fn_damping) * vn * dt + half * (psd + ft_damping) * vt * dt);
+    store(L.slip_act + j, half * (pss + ft_spring) * (vt * dt - (u_new - pu)));
+    store(L.damp_end + j, half * pnd * vn * dt + half * psd * vt * dt);
+    store(L.slip_end + j, half * pss * (vt * dt + pu));
+  }
+}
+
+template <bool kStore>
+void lanes_pass(const Scene& scene, const StateView& state, const ContactList& list,
+                const ForceRequest& request, const double* radius_m, const DiscPassOutput& out,
+                ForceResult& result, ForceAccumulator& acc) {
+  const std::vector<ContactSlot>& slots = list.slots;
+  const ContactHistory* history = request.history;
+  const double* x = state.position;
+  const double* v = state.velocity;
+  const double* dv = request.dashpot_velocity ? request.dashpot_velocity : state.velocity;
+  double* __restrict f = out.force;
+  SlotForce* __restrict slot_force = out.slot_force;
+  std::uint8_t* __restrict slot_active = out.slot_active;
+  ContactHistory* __restrict new_history = result.new_history.data();
+  const std::array<Wall, 4> walls = scene.domain.walls();
+
+  // The coefficients of slot_coefficients(), as in disc_slots().
+  ContactSlot pair_probe;
+  pair_probe.key.body_b = 0;
+  const ContactCoefficients pair = slot_coefficients(scene.material, pair_probe);
+  ContactSlot wall_probe;
+  wall_probe.key.body_b = kWallBody;
+  LawConstants c;
+  c.dt = request.dt_s;
+  c.kn_pair = pair.normal_stiffness_n_m;
+  c.kn_wall = slot_coefficients(scene.material, wall_probe).normal_stiffness_n_m;
+  c.ks = pair.shear_stiffness_n_m;
+  c.mu = pair.friction_coefficient;
+  c.clip_pair = pair.clip_tension;
+  c.tangential = c.mu > 0.0 || c.ks > 0.0;
+  c.has_dashpot_velocity = request.dashpot_velocity != nullptr;
+  const double ks = c.ks;
+
+  double spring_j = 0.0, damping_j = 0.0, slip_j = 0.0;
+  std::size_t active = 0;
+  double max_ratio = acc.max_overlap_ratio;
+  std::uint32_t max_body = acc.max_overlap_body;
+
+  Lanes L;
+  for (std::size_t k0 = out.begin; k0 < out.end; k0 += kL) {
+    const std::size_t count = std::min(kL, out.end - k0);
+    // Gather.
+    for (std::size_t j = count; j < kL; ++j) {  // unused lanes: two unit discs apart, no history
+      L.is_wall[j] = 0.0;
+      L.xa[j] = 0.0;
+      L.ya[j] = 0.0;
+      L.xb[j] = 4.0;
+      L.yb[j] = 0.0;
+      L.ra[j] = L.rb[j] = 1.0;
+      L.wnx[j] = L.wny[j] = L.wpx[j] = L.wpy[j] = 0.0;
+      L.vax[j] = L.vay[j] = L.wa[j] = L.vbx[j] = L.vby[j] = L.wb[j] = 0.0;
+      L.dvax[j] = L.dvay[j] = L.dwa[j] = L.dvbx[j] = L.dvby[j] = L.dwb[j] = 0.0;
+      L.cn[j] = L.cs[j] = 0.0;
+      L.pu[j] = L.pnd[j] = L.psd[j] = L.pss[j] = 0.0;
+    }
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t k = k0 + j;
+      const ContactSlot& slot = slots[k];
+      const std::uint32_t a = slot.key.body_a;
+      const std::uint32_t b = slot.key.body_b;
+      L.a[j] = a;
+      L.b[j] = b;
+      L.xa[j] = x[3 * a];
+      L.ya[j] = x[3 * a + 1];
+      L.ra[j] = radius_m[a];
+      L.vax[j] = v[3 * a];
+      L.vay[j] = v[3 * a + 1];
+      L.wa[j] = v[3 * a + 2];
+      L.dvax[j] = dv[3 * a];
+      L.dvay[j] = dv[3 * a + 1];
+      L.dwa[j] = dv[3 * a + 2];
+      if (b == kWallBody) {
+        const Wall& w = walls[slot.primitive_b];
+        L.is_wall[j] = 1.0;
+        L.wnx[j] = w.inward_normal.x;
+        L.wny[j] = w.inward_normal.y;
+        L.wpx[j] = w.point.x;
+        L.wpy[j] = w.point.y;
+        L.xb[j] = L.xa[j] + 1.0;  // finite stand-ins for the absent body B (not selected)
+        L.yb[j] = L.ya[j];
+        L.rb[j] = 0.0;
+        L.vbx[j] = L.vby[j] = L.wb[j] = 0.0;
+        L.dvbx[j] = L.dvby[j] = L.dwb[j] = 0.0;
+        L.cn[j] = L.cs[j] = 0.0;
+      } else {
+        L.is_wall[j] = 0.0;
+        L.wnx[j] = L.wny[j] = L.wpx[j] = L.wpy[j] = 0.0;
+        L.xb[j] = x[3 * b];
+        L.yb[j] = x[3 * b + 1];
+        L.rb[j] = radius_m[b];
+        L.vbx[j] = v[3 * b];
+        L.vby[j] = v[3 * b + 1];
+        L.wb[j] = v[3 * b + 2];
+        L.dvbx[j] = dv[3 * b];
+        L.dvby[j] = dv[3 * b + 1];
+        L.dwb[j] = dv[3 * b + 2];
+        L.cn[j] = slot.normal_damping_n_s_m;
+        L.cs[j] = slot.shear_damping_n_s_m;
+      }
+      const ContactHistory prev = history ? history[k] : ContactHistory{};
+      L.had[j] = carried_force(prev);
+      L.pu[j] = prev.shear_displacement_m;
+      L.pnd[j] = prev.normal_damping_force_n;
+      L.psd[j] = prev.shear_damping_force_n;
+      L.pss[j] = prev.shear_spring_force_n;
+    }
+    run_law(L, c);
+    // Scatter, in slot order.
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t k = k0 + j;
+      const bool wall = L.is_wall[j] != 0.0;
+      const bool had = L.had[j];
+      const double ov = L.overlap[j];
+      // Out of contact: apart, or just ended (a contact that carried a force owes the first half of its
+      // trapezoid). disc_slots() also skips pairs beyond reach * (1 + 5e-10) before the square root as
+      // apart; their overlap is negative here, so the outcome is the same.
+      if (!(ov > 0.0)) {
+        new_history[k] = ContactHistory{};
+        if constexpr (kStore) slot_active[k] = 0;
+        if (had) {
+          damping_j -= L.damp_end[j];
+          slip_j -= L.slip_end[j];
+        }
+        continue;
+      }
+      const std::uint32_t a = L.a[j];
+      const std::uint32_t b = L.b[j];
+      if constexpr (kStore) {
+        slot_force[k] = SlotForce{{L.fbx[j], L.fby[j]}, L.ta[j], wall ? 0.0 : L.tb[j]};
+        slot_active[k] = 1;
+      } else {
+        f[3 * a] -= L.fbx[j];
+        f[3 * a + 1] -= L.fby[j];
+        f[3 * a + 2] -= L.ta[j];
+        if (!wall) {
+          f[3 * b] += L.fbx[j];
+          f[3 * b + 1] += L.fby[j];
+          f[3 * b + 2] += L.tb[j];
+        }
+      }
+      ++active;
+      const double r_char = wall ? L.ra[j] : std::min(L.ra[j], L.rb[j]);
+      if (ov > max_ratio * r_char * (1.0 - 1e-12)) {  // the prefilter of disc_slots()
+        const double ratio = ov / r_char;
+        if (ratio > max_ratio) {
+          max_ratio = ratio;
+          max_body = a;
+        }
+      }
+      spring_j += L.spring1[j];
+      if (!wall && ks > 0.0) spring_j += L.spring2[j];
+      damping_j -= L.damp_act[j];
+      slip_j -= L.slip_act[j];
+      new_history[k] = ContactHistory{L.un[j], L.fnd[j], L.ftd[j], L.fts[j]};
+    }
+  }
+  acc.spring_energy_j += spring_j;
+  acc.damping_increment_j += damping_j;
+  acc.slip_increment_j += slip_j;
+  acc.active_contacts += active;
+  acc.max_overlap_ratio = max_ratio;
+  acc.max_overlap_body = max_body;
+}
+
+}  // namespace
+
+bool disc_lanes_supported() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+void evaluate_disc_slots_in_lanes(const Scene& scene, const StateView& state, const ContactList& list,
+                                  const ForceRequest& request, const double* radius_m,
+                                  const DiscPassOutput& out, ForceResult& result, ForceAccumulator& acc) {
+  if (out.force == nullptr)
+    lanes_pass<true>(scene, state, list, request, radius_m, out, result, acc);
+  else
+    lanes_pass<false>(scene, state, list, request, radius_m, out, result, acc);
+}
+
+#else  // no GCC vector extensions for x86-64: the one-slot-at-a-time kernel serves
+
+bool disc_lanes_supported() { return false; }
+
+void evaluate_disc_slots_in_lanes(const Scene&, const StateView&, const ContactList&, const ForceRequest&,
+                                  const double*, const DiscPassOutput&, ForceResult&, ForceAccumulator&) {
+  throw std::logic_error("evaluate_disc_slots_in_lanes: not built for this compiler (disc_lanes_supported)");
+}
+
+#endif
+
+}  // namespace dem2d
