@@ -70,12 +70,22 @@ Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t pri
 
 bool ContactList::needs_rebuild(const Scene& scene, const StateView& state) const {
   if (reference_position_.size() != 3 * state.body_count) return true;
+  if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size()) {
+    arm_scene_ = &scene;
+    rotation_arm_m_.resize(scene.bodies.size());
+    for (std::size_t i = 0; i < scene.bodies.size(); ++i) {
+      const Body& b = scene.bodies[i];
+      const bool centred_circle = b.shapes.size() == 1 && b.shapes[0].kind == ShapeKind::circle &&
+                                  b.shapes[0].p0.x == 0.0 && b.shapes[0].p0.y == 0.0;
+      rotation_arm_m_[i] = centred_circle ? 0.0 : b.bounding_radius_m;
+    }
+  }
   const double limit = 0.5 * skin_m;
   for (std::size_t i = 0; i < state.body_count; ++i) {
     const double dx = state.position[3 * i] - reference_position_[3 * i];
     const double dy = state.position[3 * i + 1] - reference_position_[3 * i + 1];
     const double dth = state.position[3 * i + 2] - reference_position_[3 * i + 2];
-    const double moved = std::sqrt(dx * dx + dy * dy) + std::abs(dth) * scene.bodies[i].bounding_radius_m;
+    const double moved = std::sqrt(dx * dx + dy * dy) + std::abs(dth) * rotation_arm_m_[i];
     if (moved > limit) return true;
   }
   return false;

@@ -5,7 +5,8 @@
 // by (body, shape, body, shape, slot) and kept sorted by key, so history is remapped by a merge when
 // the list is rebuilt: no hash map on the hot path. The list is rebuilt only when some body has moved
 // (translation plus rotation times its bounding radius) by more than half the skin since the last
-// build, which guarantees that no pair closer than zero was missed.
+// build, which guarantees that no pair closer than zero was missed. (A body that is one centred circle
+// is invariant under its own rotation, so for it only the translation counts.)
 //
 // The ARKODE adapter gives each slot one state component (its shear displacement), so the ODE size
 // changes only when this list is rebuilt.
@@ -98,6 +99,11 @@ class ContactList {
   std::size_t plain_count_ = 0;
   bool plain_ = false;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
+  // Per body, how far a rotation moves its outline per radian: 0 for a body that is one circle centred
+  // on its origin (turning it moves nothing), its bounding radius otherwise. Filled by needs_rebuild per
+  // scene address and body count (the same caveat against editing a scene in place as above).
+  mutable const Scene* arm_scene_ = nullptr;
+  mutable std::vector<double> rotation_arm_m_;
 };
 
 // Axis-aligned box of a primitive at the given state, expanded by margin on every side.
