@@ -21,28 +21,32 @@ namespace dem2d {
 namespace {
 
 constexpr std::size_t kL = kDiscLanes;
+const ContactHistory kNoHistory{};
 
-// One block: what the gather writes, what the law pass writes.
+// One block: what the gather writes (indices and per-slot coefficients), what the law pass writes.
 struct Lanes {
   // In. is_wall: 1 for a wall slot, 0 for a pair (a double, so the law pass selects on vector lanes).
   alignas(64) double is_wall[kL];
-  alignas(64) double xa[kL], ya[kL], ra[kL], xb[kL], yb[kL], rb[kL];
-  alignas(64) double wnx[kL], wny[kL], wpx[kL], wpy[kL];  // wall: inward normal and a point on it
-  alignas(64) double vax[kL], vay[kL], wa[kL], vbx[kL], vby[kL], wb[kL];
-  alignas(64) double dvax[kL], dvay[kL], dwa[kL], dvbx[kL], dvby[kL], dwb[kL];
   alignas(64) double cn[kL], cs[kL];
-  alignas(64) double pu[kL], pnd[kL], psd[kL], pss[kL];  // committed history
+  std::uint32_t a[kL];       // body A
+  std::uint32_t b_or_a[kL];  // body B; A again for a wall slot (finite stand-in values, never selected)
+  std::uint32_t wall[kL];    // wall index of a wall slot, 0 otherwise
+  const ContactHistory* history[kL];
   // Out.
-  alignas(64) double overlap[kL];
+  alignas(64) double ra[kL], rb[kL], overlap[kL], had[kL];
   alignas(64) double fbx[kL], fby[kL], ta[kL], tb[kL];
   alignas(64) double fnd[kL], ftd[kL], fts[kL], un[kL];
   alignas(64) double spring1[kL], spring2[kL], damp_act[kL], slip_act[kL], damp_end[kL], slip_end[kL];
-  // Scatter bookkeeping.
-  std::uint32_t a[kL], b[kL];
-  bool had[kL];
+  std::uint32_t b[kL];  // body B or kWallBody, for the scatter
 };
 
+// Everything the law pass reads besides the lanes: the bodies' arrays and the constants of the pass.
 struct LawConstants {
+  const double* x;       // 3N positions
+  const double* v;       // 3N velocities
+  const double* dv;      // 3N dashpot velocities (the velocities when there are none)
+  const double* radius;  // N radii
+  double wall_nx[4], wall_ny[4], wall_px[4], wall_py[4];  // inward normals and points of the walls
   double dt, kn_pair, kn_wall, ks, mu;
   bool clip_pair, tangential, has_dashpot_velocity;
 };
@@ -66,16 +70,49 @@ __attribute__((target("avx2"))) inline V copysign_of(V magnitude, V sign) {  // 
   return reinterpret_cast<V>((reinterpret_cast<M>(magnitude) & ~s) | (reinterpret_cast<M>(sign) & s));
 }
 
+// Component c of the bodies i0..i3 of a 3N array, one per lane.
+__attribute__((target("avx2"))) inline V body(const double* p, std::size_t i0, std::size_t i1, std::size_t i2,
+                                              std::size_t i3, std::size_t c) {
+  return V{p[3 * i0 + c], p[3 * i1 + c], p[3 * i2 + c], p[3 * i3 + c]};
+}
+
 __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
   const V dt = splat(c.dt), ks = splat(c.ks), mu = splat(c.mu), kn_pair = splat(c.kn_pair),
           kn_wall = splat(c.kn_wall), zero = splat(0.0), one = splat(1.0), half = splat(0.5);
   const M clip_pair = mask(c.clip_pair), friction = mask(c.tangential),
           dashpot_v = mask(c.has_dashpot_velocity);
   const M ks_positive = mask(c.ks > 0.0);
+  const double* x = c.x;
+  const double* v = c.v;
+  const double* dv = c.dv;
+  const double* radius = c.radius;
   for (std::size_t j = 0; j < kL; j += 4) {
     const M wall = load(L.is_wall + j) != zero;
-    const V xa = load(L.xa + j), ya = load(L.ya + j), ra = load(L.ra + j);
-    const V xb = load(L.xb + j), yb = load(L.yb + j), rb = load(L.rb + j);
+    // The four lanes' bodies and history, loaded straight into registers.
+    const std::size_t a0 = L.a[j], a1 = L.a[j + 1], a2 = L.a[j + 2], a3 = L.a[j + 3];
+    const std::size_t b0 = L.b_or_a[j], b1 = L.b_or_a[j + 1], b2 = L.b_or_a[j + 2], b3 = L.b_or_a[j + 3];
+    const V xa = body(x, a0, a1, a2, a3, 0), ya = body(x, a0, a1, a2, a3, 1);
+    const V xb = body(x, b0, b1, b2, b3, 0), yb = body(x, b0, b1, b2, b3, 1);
+    const V ra = V{radius[a0], radius[a1], radius[a2], radius[a3]};
+    const V rb = V{radius[b0], radius[b1], radius[b2], radius[b3]};
+    const ContactHistory* const* h = L.history + j;
+    const V pu = V{h[0]->shear_displacement_m, h[1]->shear_displacement_m, h[2]->shear_displacement_m,
+                   h[3]->shear_displacement_m};
+    const V pnd = V{h[0]->normal_damping_force_n, h[1]->normal_damping_force_n, h[2]->normal_damping_force_n,
+                    h[3]->normal_damping_force_n};
+    const V psd = V{h[0]->shear_damping_force_n, h[1]->shear_damping_force_n, h[2]->shear_damping_force_n,
+                    h[3]->shear_damping_force_n};
+    const V pss = V{h[0]->shear_spring_force_n, h[1]->shear_spring_force_n, h[2]->shear_spring_force_n,
+                    h[3]->shear_spring_force_n};
+    const std::uint32_t* w = L.wall + j;
+    const V wnx = V{c.wall_nx[w[0]], c.wall_nx[w[1]], c.wall_nx[w[2]], c.wall_nx[w[3]]};
+    const V wny = V{c.wall_ny[w[0]], c.wall_ny[w[1]], c.wall_ny[w[2]], c.wall_ny[w[3]]};
+    const V wpx = V{c.wall_px[w[0]], c.wall_px[w[1]], c.wall_px[w[2]], c.wall_px[w[3]]};
+    const V wpy = V{c.wall_py[w[0]], c.wall_py[w[1]], c.wall_py[w[2]], c.wall_py[w[3]]};
+    store(L.ra + j, ra);
+    store(L.rb + j, rb);
+    // carried_force(): the last committed step applied a force through the slot.
+    store(L.had + j, sel((pnd != zero) | (psd != zero) | (pss != zero), one, zero));
     // Pair: circle_circle(). gap = xb - xa; gap2 = dot(gap, gap).
     const V gx = xb - xa, gy = yb - ya;
     const V g2 = gx * gx + gy * gy;
@@ -86,8 +123,7 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V pny = sel(spread, inv * gy, zero);
     const V pov = ra + rb - distance;
     // Wall: point_vs_wall(). height = dot(xa - w.point, w.inward_normal); overlap = ra + 0.0 - height.
-    const V wnx = load(L.wnx + j), wny = load(L.wny + j);
-    const V height = (xa - load(L.wpx + j)) * wnx + (ya - load(L.wpy + j)) * wny;
+    const V height = (xa - wpx) * wnx + (ya - wpy) * wny;
     const V wov = ra + zero - height;
     const V nx = sel(wall, -wnx, pnx);
     const V ny = sel(wall, -wny, pny);
@@ -99,18 +135,19 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V aax = px - xa, aay = py - ya;
     const V abx = px - xb, aby = py - yb;
     // va = v_a + cross(w_a, arm_a); vb likewise (0 for a wall); v_rel = vb - va.
-    const V wa = load(L.wa + j), wb = load(L.wb + j);
-    const V vax = load(L.vax + j) + -wa * aay, vay = load(L.vay + j) + wa * aax;
-    const V vbx = sel(wall, zero, load(L.vbx + j) + -wb * aby);
-    const V vby = sel(wall, zero, load(L.vby + j) + wb * abx);
+    const V wa = body(v, a0, a1, a2, a3, 2), wb = body(v, b0, b1, b2, b3, 2);
+    const V vax = body(v, a0, a1, a2, a3, 0) + -wa * aay, vay = body(v, a0, a1, a2, a3, 1) + wa * aax;
+    const V vbx = sel(wall, zero, body(v, b0, b1, b2, b3, 0) + -wb * aby);
+    const V vby = sel(wall, zero, body(v, b0, b1, b2, b3, 1) + wb * abx);
     const V vrx = vbx - vax, vry = vby - vay;
     const V vn = vrx * nx + vry * ny;
     const V vt = vrx * tx + vry * ty;
     // v_rel_d = -(dv_a + cross(dw_a, arm_a)) (+ dv_b + cross(dw_b, arm_b) for a pair).
-    const V dwa = load(L.dwa + j), dwb = load(L.dwb + j);
-    const V dax = -(load(L.dvax + j) + -dwa * aay), day = -(load(L.dvay + j) + dwa * aax);
-    const V rdx = sel(wall, dax, dax + (load(L.dvbx + j) + -dwb * aby));
-    const V rdy = sel(wall, day, day + (load(L.dvby + j) + dwb * abx));
+    const V dwa = body(dv, a0, a1, a2, a3, 2), dwb = body(dv, b0, b1, b2, b3, 2);
+    const V dax = -(body(dv, a0, a1, a2, a3, 0) + -dwa * aay),
+            day = -(body(dv, a0, a1, a2, a3, 1) + dwa * aax);
+    const V rdx = sel(wall, dax, dax + (body(dv, b0, b1, b2, b3, 0) + -dwb * aby));
+    const V rdy = sel(wall, day, day + (body(dv, b0, b1, b2, b3, 1) + dwb * abx));
     const V vnd = sel(dashpot_v, rdx * nx + rdy * ny, vn);
     const V vtd = sel(dashpot_v, rdx * tx + rdy * ty, vt);
     // normal_force().
@@ -121,7 +158,6 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V fn_total = sel((wall | clip_pair) & (fn_trial < zero), zero, fn_trial);
     const V fn_damping = fn_total - fn_spring;
     // tangential_force_increment() and coulomb_split().
-    const V pu = load(L.pu + j);
     const V u = pu + vt * dt;
     const V spring = -ks * u;
     const V damping = -load(L.cs + j) * vtd;
@@ -148,7 +184,6 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     store(L.fts + j, ft_spring);
     store(L.un + j, u_new);
     // The ledger terms, in contact and just ended (energy_ledger.hpp).
-    const V pnd = load(L.pnd + j), psd = load(L.psd + j), pss = load(L.pss + j);
     store(L.spring1 + j, half * kn * ov * ov);
     store(L.spring2 + j, half * ks * u_new * u_new);
     store(L.damp_act + j, half * (pnd + fn_damping) * vn * dt + half * (psd + ft_damping) * vt * dt);
@@ -164,9 +199,6 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
                 ForceResult& result, ForceAccumulator& acc) {
   const std::vector<ContactSlot>& slots = list.slots;
   const ContactHistory* history = request.history;
-  const double* x = state.position;
-  const double* v = state.velocity;
-  const double* dv = request.dashpot_velocity ? request.dashpot_velocity : state.velocity;
   double* __restrict f = out.force;
   SlotForce* __restrict slot_force = out.slot_force;
   std::uint8_t* __restrict slot_active = out.slot_active;
@@ -180,6 +212,16 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   ContactSlot wall_probe;
   wall_probe.key.body_b = kWallBody;
   LawConstants c;
+  c.x = state.position;
+  c.v = state.velocity;
+  c.dv = request.dashpot_velocity ? request.dashpot_velocity : state.velocity;
+  c.radius = radius_m;
+  for (std::size_t w = 0; w < 4; ++w) {
+    c.wall_nx[w] = walls[w].inward_normal.x;
+    c.wall_ny[w] = walls[w].inward_normal.y;
+    c.wall_px[w] = walls[w].point.x;
+    c.wall_py[w] = walls[w].point.y;
+  }
   c.dt = request.dt_s;
   c.kn_pair = pair.normal_stiffness_n_m;
   c.kn_wall = slot_coefficients(scene.material, wall_probe).normal_stiffness_n_m;
@@ -198,77 +240,35 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   Lanes L;
   for (std::size_t k0 = out.begin; k0 < out.end; k0 += kL) {
     const std::size_t count = std::min(kL, out.end - k0);
-    // Gather.
-    for (std::size_t j = count; j < kL; ++j) {  // unused lanes: two unit discs apart, no history
+    // Gather: indices and coefficients (the law pass loads the bodies and history itself).
+    for (std::size_t j = count; j < kL; ++j) {  // unused lanes: body 0 against itself, no history
       L.is_wall[j] = 0.0;
-      L.xa[j] = 0.0;
-      L.ya[j] = 0.0;
-      L.xb[j] = 4.0;
-      L.yb[j] = 0.0;
-      L.ra[j] = L.rb[j] = 1.0;
-      L.wnx[j] = L.wny[j] = L.wpx[j] = L.wpy[j] = 0.0;
-      L.vax[j] = L.vay[j] = L.wa[j] = L.vbx[j] = L.vby[j] = L.wb[j] = 0.0;
-      L.dvax[j] = L.dvay[j] = L.dwa[j] = L.dvbx[j] = L.dvby[j] = L.dwb[j] = 0.0;
       L.cn[j] = L.cs[j] = 0.0;
-      L.pu[j] = L.pnd[j] = L.psd[j] = L.pss[j] = 0.0;
+      L.a[j] = L.b_or_a[j] = 0;
+      L.wall[j] = 0;
+      L.history[j] = &kNoHistory;
     }
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
       const ContactSlot& slot = slots[k];
       const std::uint32_t a = slot.key.body_a;
       const std::uint32_t b = slot.key.body_b;
+      const bool wall = b == kWallBody;
       L.a[j] = a;
       L.b[j] = b;
-      L.xa[j] = x[3 * a];
-      L.ya[j] = x[3 * a + 1];
-      L.ra[j] = radius_m[a];
-      L.vax[j] = v[3 * a];
-      L.vay[j] = v[3 * a + 1];
-      L.wa[j] = v[3 * a + 2];
-      L.dvax[j] = dv[3 * a];
-      L.dvay[j] = dv[3 * a + 1];
-      L.dwa[j] = dv[3 * a + 2];
-      if (b == kWallBody) {
-        const Wall& w = walls[slot.primitive_b];
-        L.is_wall[j] = 1.0;
-        L.wnx[j] = w.inward_normal.x;
-        L.wny[j] = w.inward_normal.y;
-        L.wpx[j] = w.point.x;
-        L.wpy[j] = w.point.y;
-        L.xb[j] = L.xa[j] + 1.0;  // finite stand-ins for the absent body B (not selected)
-        L.yb[j] = L.ya[j];
-        L.rb[j] = 0.0;
-        L.vbx[j] = L.vby[j] = L.wb[j] = 0.0;
-        L.dvbx[j] = L.dvby[j] = L.dwb[j] = 0.0;
-        L.cn[j] = L.cs[j] = 0.0;
-      } else {
-        L.is_wall[j] = 0.0;
-        L.wnx[j] = L.wny[j] = L.wpx[j] = L.wpy[j] = 0.0;
-        L.xb[j] = x[3 * b];
-        L.yb[j] = x[3 * b + 1];
-        L.rb[j] = radius_m[b];
-        L.vbx[j] = v[3 * b];
-        L.vby[j] = v[3 * b + 1];
-        L.wb[j] = v[3 * b + 2];
-        L.dvbx[j] = dv[3 * b];
-        L.dvby[j] = dv[3 * b + 1];
-        L.dwb[j] = dv[3 * b + 2];
-        L.cn[j] = slot.normal_damping_n_s_m;
-        L.cs[j] = slot.shear_damping_n_s_m;
-      }
-      const ContactHistory prev = history ? history[k] : ContactHistory{};
-      L.had[j] = carried_force(prev);
-      L.pu[j] = prev.shear_displacement_m;
-      L.pnd[j] = prev.normal_damping_force_n;
-      L.psd[j] = prev.shear_damping_force_n;
-      L.pss[j] = prev.shear_spring_force_n;
+      L.b_or_a[j] = wall ? a : b;
+      L.wall[j] = wall ? slot.primitive_b : 0;
+      L.is_wall[j] = wall ? 1.0 : 0.0;
+      L.cn[j] = slot.normal_damping_n_s_m;
+      L.cs[j] = slot.shear_damping_n_s_m;
+      L.history[j] = history ? history + k : &kNoHistory;
     }
     run_law(L, c);
     // Scatter, in slot order.
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
       const bool wall = L.is_wall[j] != 0.0;
-      const bool had = L.had[j];
+      const bool had = L.had[j] != 0.0;
       const double ov = L.overlap[j];
       // Out of contact: apart, or just ended (a contact that carried a force owes the first half of its
       // trapezoid). disc_slots() also skips pairs beyond reach * (1 + 5e-10) before the square root as
