@@ -34,6 +34,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <new>
 #include <random>
@@ -582,6 +583,7 @@ int main(int argc, char** argv) {
                   bed.dt_s, warmup, steps);
       double cd_per_step = 0.0;
       Measure last;
+      std::map<int, Measure> by_threads;  // the comparison pairs p LAMMPS ranks with p threads
       for (int t : o.threads) {
         omp_set_num_threads(t);
         if (o.compare) {
@@ -612,13 +614,13 @@ int main(int argc, char** argv) {
         all.threaded = t > 1;  // the threaded pass (off by default in the library)
         dem2d::set_force_pass_options(all);
         last = run_central_difference(bed, warmup, steps, rss0, o.skin_m);
+        by_threads[t] = last;
         print_line(t > 1 ? "central-difference thr" : "central-difference", n, last, t);
         cd_per_step = last.seconds / static_cast<double>(last.steps);
         if (o.arkode && n <= o.arkode_max_n) run_arkode(bed, steps, cd_per_step, t);
       }
       if (lammps && n <= o.lammps_max_n) {
         const std::string dir = o.cache_dir + "/lammps_" + std::to_string(n);
-        const double dem_ps = static_cast<double>(n) * static_cast<double>(last.steps) / last.seconds;
         std::vector<int> ranks{1};
         if (mpi) ranks.push_back(2);
         for (int p : ranks) {
@@ -628,12 +630,16 @@ int main(int argc, char** argv) {
             continue;
           }
           const double ps = static_cast<double>(n) * static_cast<double>(steps) / lr.loop_seconds;
+          // dem2d on as many threads as LAMMPS has ranks, if that was measured; else the last case.
+          const int t = by_threads.count(p) ? p : o.threads.back();
+          const Measure& d = by_threads.count(p) ? by_threads[p] : last;
+          const double dem_ps = static_cast<double>(n) * static_cast<double>(d.steps) / d.seconds;
           std::printf(
               "lammps %d rank(s)        N=%-8zu contacts/disc=%.3f  particle-steps/s=%.4g  KE=%.4g J  "
               "mass ratio=%.6f  | dem2d (%d threads) / lammps = %.2f; contacts/disc %.3f vs %.3f, KE %.4g vs "
               "%.4g J\n",
-              p, n, lr.contacts_per_disc, ps, lr.kinetic_j, lr.mass_ratio, o.threads.back(), dem_ps / ps,
-              last.contacts_per_disc, lr.contacts_per_disc, last.kinetic_j, lr.kinetic_j);
+              p, n, lr.contacts_per_disc, ps, lr.kinetic_j, lr.mass_ratio, t, dem_ps / ps,
+              d.contacts_per_disc, lr.contacts_per_disc, d.kinetic_j, lr.kinetic_j);
           std::fflush(stdout);
         }
       }
