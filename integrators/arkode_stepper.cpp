@@ -560,6 +560,7 @@ ArkodeStepper::ArkodeStepper(const Scene& scene, const BodyStateArray& initial, 
   if (scene.bodies.size() != s.n)
     throw std::invalid_argument("ARKODE: the state and the scene disagree on the body count");
   s.list.skin_m = choice.skin_m > 0.0 ? choice.skin_m : default_skin(scene);
+  s.list.disc_rotation_counts = true;  // see ContactList::disc_rotation_counts
   std::vector<std::int64_t> previous;
   s.list.build(scene, initial.view(), previous);
   s.k = s.list.slots.size();

@@ -70,14 +70,16 @@ Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t pri
 
 bool ContactList::needs_rebuild(const Scene& scene, const StateView& state) const {
   if (reference_position_.size() != 3 * state.body_count) return true;
-  if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size()) {
+  if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size() ||
+      arm_rotation_counts_ != disc_rotation_counts) {
     arm_scene_ = &scene;
+    arm_rotation_counts_ = disc_rotation_counts;
     rotation_arm_m_.resize(scene.bodies.size());
     for (std::size_t i = 0; i < scene.bodies.size(); ++i) {
       const Body& b = scene.bodies[i];
       const bool centred_circle = b.shapes.size() == 1 && b.shapes[0].kind == ShapeKind::circle &&
                                   b.shapes[0].p0.x == 0.0 && b.shapes[0].p0.y == 0.0;
-      rotation_arm_m_[i] = centred_circle ? 0.0 : b.bounding_radius_m;
+      rotation_arm_m_[i] = centred_circle && !disc_rotation_counts ? 0.0 : b.bounding_radius_m;
     }
   }
   const double limit = 0.5 * skin_m;

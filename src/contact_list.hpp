@@ -6,7 +6,7 @@
 // the list is rebuilt: no hash map on the hot path. The list is rebuilt only when some body has moved
 // (translation plus rotation times its bounding radius) by more than half the skin since the last
 // build, which guarantees that no pair closer than zero was missed. (A body that is one centred circle
-// is invariant under its own rotation, so for it only the translation counts.)
+// is invariant under its own rotation, so for it only the translation need count: disc_rotation_counts.)
 //
 // The ARKODE adapter gives each slot one state component (its shear displacement), so the ODE size
 // changes only when this list is rebuilt.
@@ -71,6 +71,12 @@ class ContactList {
   // Plain-disc scenes: find candidates on the dense grid of disc_pairs.hpp (the same slots as the hashed
   // CellGrid; off only to compare the two).
   bool disc_grid = true;
+  // Whether a body that is one centred circle counts its own rotation toward the rebuild test. Turning
+  // such a disc moves nothing, so the guarantee holds without it (central difference: fewer rebuilds,
+  // the same forces). The ARKODE adapter keeps it on: every rebuild there is an ERKStepResize, and its
+  // adaptive ledger closure measured worse with the rarer resizes (tests/test_arkode.cpp, ArkodeLedger:
+  // 6.5e-7 -> 2.4e-5 of the turnover at rtol 1e-8), for a reason not yet found.
+  bool disc_rotation_counts = false;
 
   // Rebuilds the slots around the given state. previous_index[k] is the index the new slot k had
   // before (or -1 when it is new), for remapping any per-slot array.
@@ -103,6 +109,7 @@ class ContactList {
   // on its origin (turning it moves nothing), its bounding radius otherwise. Filled by needs_rebuild per
   // scene address and body count (the same caveat against editing a scene in place as above).
   mutable const Scene* arm_scene_ = nullptr;
+  mutable bool arm_rotation_counts_ = false;
   mutable std::vector<double> rotation_arm_m_;
 };
 

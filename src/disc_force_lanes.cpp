@@ -32,12 +32,15 @@ struct Lanes {
   std::uint32_t b_or_a[kL];  // body B; A again for a wall slot (finite stand-in values, never selected)
   std::uint32_t wall[kL];    // wall index of a wall slot, 0 otherwise
   const ContactHistory* history[kL];
+  alignas(64) double u_state[kL];  // rate form: the shear displacement of the integrator's state
   // Out.
   alignas(64) double ra[kL], rb[kL], overlap[kL], had[kL];
   alignas(64) double fbx[kL], fby[kL], ta[kL], tb[kL];
   alignas(64) double fnd[kL], ftd[kL], fts[kL], un[kL];
   alignas(64) double spring1[kL], spring2[kL], damp_act[kL], slip_act[kL], damp_end[kL], slip_end[kL];
-  std::uint32_t b[kL];  // body B or kWallBody, for the scatter
+  alignas(64) double fn_total[kL], ft_total[kL], sliding[kL];  // records
+  alignas(64) double ft_rate[kL], slip_w[kL], damp_w[kL];      // rate form
+  std::uint32_t b[kL];                                         // body B or kWallBody, for the scatter
 };
 
 // Everything the law pass reads besides the lanes: the bodies' arrays and the constants of the pass.
@@ -76,6 +79,7 @@ __attribute__((target("avx2"))) inline V body(const double* p, std::size_t i0, s
   return V{p[3 * i0 + c], p[3 * i1 + c], p[3 * i2 + c], p[3 * i3 + c]};
 }
 
+template <bool kRate>
 __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
   const V dt = splat(c.dt), ks = splat(c.ks), mu = splat(c.mu), kn_pair = splat(c.kn_pair),
           kn_wall = splat(c.kn_wall), zero = splat(0.0), one = splat(1.0), half = splat(0.5);
@@ -157,20 +161,18 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V fn_trial = fn_spring + cn * -vnd;
     const V fn_total = sel((wall | clip_pair) & (fn_trial < zero), zero, fn_trial);
     const V fn_damping = fn_total - fn_spring;
-    // tangential_force_increment() and coulomb_split().
-    const V u = pu + vt * dt;
+    // tangential_force_increment() / tangential_force_rate() and coulomb_split().
+    const V u = kRate ? load(L.u_state + j) : pu + vt * dt;
     const V spring = -ks * u;
-    const V damping = -load(L.cs + j) * vtd;
+    const V damping = -load(L.cs + j) * (kRate ? vt : vtd);
     const V cap = mu * sel(fn_total < zero, zero, fn_total);  // std::max(fn_total, 0.0)
     const V trial = spring + damping;
     const M stick = abs_of(trial) <= cap;
     const V slide_force = copysign_of(cap, trial);
-    const V slide_u = sel(ks_positive, -slide_force / ks, zero);
     const M tangential = ~wall & friction;
     const V ft_total = sel(tangential, sel(stick, trial, slide_force), zero);
     const V ft_spring = sel(tangential, sel(stick, spring, slide_force), zero);
     const V ft_damping = sel(tangential, sel(stick, damping, zero), zero);
-    const V u_new = sel(tangential, sel(stick, u, slide_u), zero);
     // force_on_b = fn_total normal + ft_total t_ab; torques cross(arm, force_on_b).
     const V fbx = fn_total * nx + ft_total * tx;
     const V fby = fn_total * ny + ft_total * ty;
@@ -179,21 +181,37 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     store(L.ta + j, aax * fby - aay * fbx);
     store(L.tb + j, abx * fby - aby * fbx);
     store(L.overlap + j, ov);
-    store(L.fnd + j, fn_damping);
-    store(L.ftd + j, ft_damping);
-    store(L.fts + j, ft_spring);
-    store(L.un + j, u_new);
-    // The ledger terms, in contact and just ended (energy_ledger.hpp).
     store(L.spring1 + j, half * kn * ov * ov);
-    store(L.spring2 + j, half * ks * u_new * u_new);
-    store(L.damp_act + j, half * (pnd + fn_damping) * vn * dt + half * (psd + ft_damping) * vt * dt);
-    store(L.slip_act + j, half * (pss + ft_spring) * (vt * dt - (u_new - pu)));
-    store(L.damp_end + j, half * pnd * vn * dt + half * psd * vt * dt);
-    store(L.slip_end + j, half * pss * (vt * dt + pu));
+    store(L.fn_total + j, fn_total);  // the records (shear force and phase: the ARKODE projection)
+    store(L.ft_total + j, ft_total);
+    store(L.sliding + j, sel(tangential & ~stick, one, zero));
+    if constexpr (kRate) {
+      // Sliding: the spring rides the cap, dF_n/dt ~ kn delta_dot = -kn v_n (force_evaluation.cpp).
+      const V normal_spring_rate = -kn_pair * vn;
+      const V slide_rate = sel(ks_positive, -copysign_of(one, ft_total) * mu * normal_spring_rate / ks, zero);
+      const V u_new = sel(tangential, u, zero);
+      store(L.ft_rate + j, sel(tangential, sel(stick, vt, slide_rate), zero));
+      store(L.slip_w + j, -ft_total * vt - ks * u * slide_rate);
+      store(L.damp_w + j, fn_damping * vn + ft_damping * vt);
+      store(L.spring2 + j, half * ks * u_new * u_new);
+    } else {
+      const V slide_u = sel(ks_positive, -slide_force / ks, zero);
+      const V u_new = sel(tangential, sel(stick, u, slide_u), zero);
+      store(L.fnd + j, fn_damping);
+      store(L.ftd + j, ft_damping);
+      store(L.fts + j, ft_spring);
+      store(L.un + j, u_new);
+      // The ledger terms, in contact and just ended (energy_ledger.hpp).
+      store(L.spring2 + j, half * ks * u_new * u_new);
+      store(L.damp_act + j, half * (pnd + fn_damping) * vn * dt + half * (psd + ft_damping) * vt * dt);
+      store(L.slip_act + j, half * (pss + ft_spring) * (vt * dt - (u_new - pu)));
+      store(L.damp_end + j, half * pnd * vn * dt + half * psd * vt * dt);
+      store(L.slip_end + j, half * pss * (vt * dt + pu));
+    }
   }
 }
 
-template <bool kStore>
+template <bool kStore, bool kRate, bool kRecord>
 void lanes_pass(const Scene& scene, const StateView& state, const ContactList& list,
                 const ForceRequest& request, const double* radius_m, const DiscPassOutput& out,
                 ForceResult& result, ForceAccumulator& acc) {
@@ -202,7 +220,12 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   double* __restrict f = out.force;
   SlotForce* __restrict slot_force = out.slot_force;
   std::uint8_t* __restrict slot_active = out.slot_active;
-  ContactHistory* __restrict new_history = result.new_history.data();
+  ContactHistory* __restrict new_history = kRate ? nullptr : result.new_history.data();
+  double* __restrict shear_rate = kRate ? result.shear_rate_m_s.data() : nullptr;
+  const double* shear_state = request.shear_displacement_m;  // rate form: u_s per slot
+  double* normal_force_out = out.normal_force;
+  double* shear_force_out = out.shear_force;
+  ContactPhase* phase_out = out.phase;
   const std::array<Wall, 4> walls = scene.domain.walls();
 
   // The coefficients of slot_coefficients(), as in disc_slots().
@@ -233,6 +256,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   const double ks = c.ks;
 
   double spring_j = 0.0, damping_j = 0.0, slip_j = 0.0;
+  double damping_w = 0.0, slip_w = 0.0;  // rate form
   std::size_t active = 0;
   double max_ratio = acc.max_overlap_ratio;
   std::uint32_t max_body = acc.max_overlap_body;
@@ -247,6 +271,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       L.a[j] = L.b_or_a[j] = 0;
       L.wall[j] = 0;
       L.history[j] = &kNoHistory;
+      L.u_state[j] = 0.0;
     }
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
@@ -262,8 +287,9 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       L.cn[j] = slot.normal_damping_n_s_m;
       L.cs[j] = slot.shear_damping_n_s_m;
       L.history[j] = history ? history + k : &kNoHistory;
+      if constexpr (kRate) L.u_state[j] = shear_state ? shear_state[k] : L.history[j]->shear_displacement_m;
     }
-    run_law(L, c);
+    run_law<kRate>(L, c);
     // Scatter, in slot order.
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
@@ -274,11 +300,22 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       // trapezoid). disc_slots() also skips pairs beyond reach * (1 + 5e-10) before the square root as
       // apart; their overlap is negative here, so the outcome is the same.
       if (!(ov > 0.0)) {
-        new_history[k] = ContactHistory{};
         if constexpr (kStore) slot_active[k] = 0;
-        if (had) {
-          damping_j -= L.damp_end[j];
-          slip_j -= L.slip_end[j];
+        if constexpr (kRecord) {
+          if (normal_force_out) normal_force_out[k] = 0.0;
+          if (shear_force_out) {
+            shear_force_out[k] = 0.0;
+            phase_out[k] = ContactPhase::apart;
+          }
+        }
+        if constexpr (kRate) {
+          shear_rate[k] = 0.0;
+        } else {
+          new_history[k] = ContactHistory{};
+          if (had) {
+            damping_j -= L.damp_end[j];
+            slip_j -= L.slip_end[j];
+          }
         }
         continue;
       }
@@ -308,14 +345,29 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       }
       spring_j += L.spring1[j];
       if (!wall && ks > 0.0) spring_j += L.spring2[j];
-      damping_j -= L.damp_act[j];
-      slip_j -= L.slip_act[j];
-      new_history[k] = ContactHistory{L.un[j], L.fnd[j], L.ftd[j], L.fts[j]};
+      if constexpr (kRecord) {
+        if (normal_force_out) normal_force_out[k] = L.fn_total[j];
+        if (shear_force_out) {
+          shear_force_out[k] = L.ft_total[j];
+          phase_out[k] = L.sliding[j] != 0.0 ? ContactPhase::sliding : ContactPhase::sticking;
+        }
+      }
+      if constexpr (kRate) {
+        shear_rate[k] = L.ft_rate[j];
+        damping_w -= L.damp_w[j];
+        if (L.sliding[j] != 0.0) slip_w += L.slip_w[j];
+      } else {
+        damping_j -= L.damp_act[j];
+        slip_j -= L.slip_act[j];
+        new_history[k] = ContactHistory{L.un[j], L.fnd[j], L.ftd[j], L.fts[j]};
+      }
     }
   }
   acc.spring_energy_j += spring_j;
   acc.damping_increment_j += damping_j;
   acc.slip_increment_j += slip_j;
+  acc.damping_power_w += damping_w;
+  acc.slip_power_w += slip_w;
   acc.active_contacts += active;
   acc.max_overlap_ratio = max_ratio;
   acc.max_overlap_body = max_body;
@@ -331,10 +383,35 @@ bool disc_lanes_supported() {
 void evaluate_disc_slots_in_lanes(const Scene& scene, const StateView& state, const ContactList& list,
                                   const ForceRequest& request, const double* radius_m,
                                   const DiscPassOutput& out, ForceResult& result, ForceAccumulator& acc) {
-  if (out.force == nullptr)
-    lanes_pass<true>(scene, state, list, request, radius_m, out, result, acc);
-  else
-    lanes_pass<false>(scene, state, list, request, radius_m, out, result, acc);
+  const bool store = out.force == nullptr;
+  const bool rate = request.form == ShearForm::rate;
+  const bool record = out.normal_force != nullptr || out.shear_force != nullptr;
+  // One instantiation per combination, so the passes carry no test of these per slot.
+  if (rate) {
+    if (record) {
+      if (store)
+        lanes_pass<true, true, true>(scene, state, list, request, radius_m, out, result, acc);
+      else
+        lanes_pass<false, true, true>(scene, state, list, request, radius_m, out, result, acc);
+    } else {
+      if (store)
+        lanes_pass<true, true, false>(scene, state, list, request, radius_m, out, result, acc);
+      else
+        lanes_pass<false, true, false>(scene, state, list, request, radius_m, out, result, acc);
+    }
+  } else {
+    if (record) {
+      if (store)
+        lanes_pass<true, false, true>(scene, state, list, request, radius_m, out, result, acc);
+      else
+        lanes_pass<false, false, true>(scene, state, list, request, radius_m, out, result, acc);
+    } else {
+      if (store)
+        lanes_pass<true, false, false>(scene, state, list, request, radius_m, out, result, acc);
+      else
+        lanes_pass<false, false, false>(scene, state, list, request, radius_m, out, result, acc);
+    }
+  }
 }
 
 #else  // no GCC vector extensions for x86-64: the one-slot-at-a-time kernel serves

@@ -1,5 +1,5 @@
-// The plain-disc contact pass of the central-difference stepper (increment form, no per-slot records),
-// computed a block of slots at a time so that the compiler can run the contact law on vector lanes.
+// The plain-disc contact pass (disc_force_pass.hpp: both forms of the shear spring, serial or per-thread
+// range, with or without per-slot records), computed a block of slots at a time on vector lanes.
 //
 // disc_slots() of disc_force_pass.cpp walks the slots one by one: per slot it loads two bodies, runs
 // about a hundred floating-point operations with four branches (wall or pair, apart, sticking or
@@ -28,7 +28,7 @@ inline constexpr std::size_t kDiscLanes = 32;
 // the one-slot-at-a-time kernel.
 bool disc_lanes_supported();
 
-// As evaluate_disc_slots(), for request.form == increment and no normal_force / shear_force records.
+// As evaluate_disc_slots(), with the same outputs and the same bits.
 void evaluate_disc_slots_in_lanes(const Scene& scene, const StateView& state, const ContactList& list,
                                   const ForceRequest& request, const double* radius_m,
                                   const DiscPassOutput& out, ForceResult& result, ForceAccumulator& acc);

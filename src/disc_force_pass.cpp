@@ -239,8 +239,7 @@ void evaluate_disc_slots(const Scene& scene, const StateView& state, const Conta
   const bool increment = request.form == ShearForm::increment;
   const bool store = out.force == nullptr;
   const bool record = out.normal_force != nullptr || out.shear_force != nullptr;
-  if (increment && !record && force_pass_options().disc_lanes &&
-      disc_lanes_supported()) {  // the stepper's pass (same bits)
+  if (force_pass_options().disc_lanes && disc_lanes_supported()) {  // the same pass in lanes, same bits
     evaluate_disc_slots_in_lanes(scene, state, list, request, radius_m, out, result, acc);
     return;
   }

@@ -37,6 +37,7 @@ testing::SceneBuilder settling_scene() {
   b.scene.material.normal_stiffness_n_m = 1e8;
   b.scene.material.shear_stiffness_n_m = 5e7;
   b.scene.material.normal_damping_ratio = 0.3;
+  b.scene.material.shear_damping_ratio = 0.1;  // both dashpots, so every term of the law is exercised
   b.scene.material.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
   const int columns = 20, rows = 15;
   const double pitch = 2.02;
