@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
@@ -104,6 +105,20 @@ struct ArkodeStepper::Impl {
   double cache_t = 0.0;
   bool cache_valid = false;
 
+  // Fixed steps on plain discs (shear_projection_in_pass): the evaluation at the step's end state also
+  // applies the post-step Coulomb projection (ForceRequest::project_shear) and returns f at the projected
+  // state, which is what ARKODE must carry into the next step; the projection after the step then costs
+  // no evaluation of its own (the reset's f(t, y') is the cached one). The end state is the
+  // end_calls_expected-th evaluation at t + dt within a step: the stages with c = 1 come first, and the
+  // last of them is the end state for an FSAL table (butcher_tables.hpp), else ARKODE's own f(t_n+1,
+  // y_n+1) after the stages is. fused_from is the state that evaluation saw (before projection).
+  bool fused_projection = false;
+  int end_calls_expected = 0;
+  int end_calls = 0;
+  bool fused_valid = false;
+  std::vector<double> fused_from;
+  long fused_misses = 0;  // steps whose end state was not the fused evaluation's (statistics)
+
   // Events: the contact branch of every slot (1 in contact, 0 apart), frozen over each step and
   // set from the sign of the overlap at the committed state after it (arkode_stepper.hpp).
   std::vector<std::uint8_t> mode;
@@ -185,6 +200,30 @@ struct ArkodeStepper::Impl {
     return res;
   }
 
+  // The end state's evaluation with the projection in the pass (fused_projection): res becomes f at the
+  // projected state y', which is cached as such (y' = Y with u_s' and the released energy in D_s).
+  const ForceResult& evaluate_projected(double time, const double* Y) {
+    const std::size_t m = size();
+    ForceRequest req;
+    req.form = ShearForm::rate;
+    req.shear_displacement_m = k ? Y + 6 * n : nullptr;
+    req.load_scale = load_scale(time);
+    req.record_normal_force = false;
+    req.project_shear = true;
+    evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
+    ++own.force_evaluations;
+    fused_from.assign(Y, Y + m);
+    fused_valid = true;
+    cache_y.assign(Y, Y + m);
+    if (res.projection_changed) {
+      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
+      cache_y[6 * n + k + 1] += res.projection_released_j;
+    }
+    cache_t = time;
+    cache_valid = true;
+    return res;
+  }
+
   void rhs(double time, const double* Y, double* D) {
     // The last stage of an FSAL table is the new state at the end of the step (butcher_tables.hpp):
     // kept, it serves the projection and the row without another force evaluation. Fixed steps keep
@@ -193,7 +232,9 @@ struct ArkodeStepper::Impl {
     const bool at_step_end =
         choice.adaptive || std::abs(time - step_end) <= 1e3 * std::numeric_limits<double>::epsilon() *
                                                             (std::abs(step_end) + choice.dt_s);
-    const ForceResult& r = evaluate(time, Y, at_step_end);
+    const bool end_state = fused_projection && at_step_end && ++end_calls == end_calls_expected;
+    const ForceResult& r =
+        end_state ? evaluate_projected(time, Y) : evaluate(time, Y, at_step_end && !fused_projection);
     const double* v = Y + 3 * n;
     const double* f = r.generalized_force.data();
     for (std::size_t i = 0; i < n; ++i) {
@@ -309,6 +350,30 @@ struct ArkodeStepper::Impl {
   // Returns whether u_s changed.
   bool project() {
     if (k == 0) return false;
+    if (fused_projection) {
+      const bool seen = fused_valid && std::equal(y_data.begin(), y_data.end(), fused_from.begin());
+      fused_valid = false;
+      if (!seen) {
+        // The step's end state was not the one evaluated with the projection (ARKODE hands back an
+        // interpolated y at a stop time for some tables): project as below, and reset in any case, since
+        // ARKODE's stored f(t, y) came from that evaluation.
+        ++fused_misses;
+        const bool changed = project_evaluated();
+        if (!changed) reset(t, "ERKStepReset (after a projected evaluation of another state)");
+        return changed;
+      }
+      if (!res.projection_changed) return false;
+      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), shear());
+      ledger()[1] += res.projection_released_j;
+      ++own.projections;
+      reset(t, "ERKStepReset (after the Coulomb projection)");  // its f(t, y') is the cached evaluation
+      return true;
+    }
+    return project_evaluated();
+  }
+
+  // The projection from an evaluation at the committed state (record of shear forces and phases).
+  bool project_evaluated() {
     const ForceResult& r = evaluate(t, y_data.data(), true);
     const double ks = scene.material.shear_stiffness_n_m;
     double* u = shear();
@@ -419,6 +484,7 @@ struct ArkodeStepper::Impl {
     const double stop = pending_stop > 0.0 ? std::min(pending_stop, t_end) : t_end;
     check(ERKStepSetStopTime(mem, stop), "ERKStepSetStopTime");
     step_end = std::min(stop, t + choice.dt_s);
+    end_calls = 0;
     if (choice.events) {
       y_prev = y_data;
       t_prev = t;
@@ -479,6 +545,11 @@ struct ArkodeStepper::Impl {
     if (!table) throw std::invalid_argument("arkode.table = '" + choice.table + "' could not be built");
     check(ERKStepSetTable(mem, table.get()), "ERKStepSetTable");
     constant_dense_output = table->q <= 1;
+    int at_end = 0;
+    for (int i = 1; i < table->stages; ++i) at_end += table->c[i] == 1.0 ? 1 : 0;
+    end_calls_expected = at_end + (table->c[table->stages - 1] == 1.0 ? 0 : 1);
+    // Not for first-order tables: ARKODE hands back a constant-interpolated y at each stop time there.
+    fused_projection = !choice.adaptive && !choice.events && table->q > 1 && shear_projection_in_pass(scene);
     if (choice.adaptive) {
       check(ERKStepSStolerances(mem, choice.rtol, choice.atol), "ERKStepSStolerances");
       if (choice.max_step_s > 0.0) check(ERKStepSetMaxStep(mem, choice.max_step_s), "ERKStepSetMaxStep");
@@ -735,6 +806,7 @@ std::string ArkodeStepper::statistics() const {
     << ", root stops " << c.root_stops << " (retaken steps " << c.root_retakes << "), resizes " << c.resizes
     << ", Coulomb projections " << c.projections << ", force evaluations " << c.force_evaluations
     << ", candidate slots " << s.k;
+  if (s.fused_projection) o << ", projection in the end-state pass (missed " << s.fused_misses << " times)";
   return o.str();
 }
 

@@ -40,6 +40,7 @@ struct Lanes {
   alignas(64) double spring1[kL], spring2[kL], damp_act[kL], slip_act[kL], damp_end[kL], slip_end[kL];
   alignas(64) double fn_total[kL], ft_total[kL], sliding[kL];  // records
   alignas(64) double ft_rate[kL], slip_w[kL], damp_w[kL];      // rate form
+  alignas(64) double u_proj[kL], released[kL];                 // rate form with project_shear
   std::uint32_t b[kL];                                         // body B or kWallBody, for the scatter
 };
 
@@ -52,6 +53,7 @@ struct LawConstants {
   double wall_nx[4], wall_ny[4], wall_px[4], wall_py[4];  // inward normals and points of the walls
   double dt, kn_pair, kn_wall, ks, mu;
   bool clip_pair, tangential, has_dashpot_velocity;
+  bool project;  // rate form: ForceRequest::project_shear
 };
 
 // The law pass on AVX2 registers of four lanes (GCC vector extensions): every operation below is one
@@ -71,6 +73,24 @@ __attribute__((target("avx2"))) inline V abs_of(V x) {  // std::abs: clear the s
 __attribute__((target("avx2"))) inline V copysign_of(V magnitude, V sign) {  // std::copysign
   const M s = reinterpret_cast<M>(splat(-0.0));
   return reinterpret_cast<V>((reinterpret_cast<M>(magnitude) & ~s) | (reinterpret_cast<M>(sign) & s));
+}
+
+// coulomb_split() at shear displacement u: the trial force, and what sticking or sliding makes of it.
+struct Tangential {
+  V spring, trial, slide_force, ft_total, ft_spring, ft_damping;
+  M stick;
+};
+__attribute__((target("avx2"))) inline Tangential tangential_law(V u, V damping, V cap, V ks, M tangential) {
+  const V zero = splat(0.0);
+  Tangential t;
+  t.spring = -ks * u;
+  t.trial = t.spring + damping;
+  t.stick = abs_of(t.trial) <= cap;
+  t.slide_force = copysign_of(cap, t.trial);
+  t.ft_total = sel(tangential, sel(t.stick, t.trial, t.slide_force), zero);
+  t.ft_spring = sel(tangential, sel(t.stick, t.spring, t.slide_force), zero);
+  t.ft_damping = sel(tangential, sel(t.stick, damping, zero), zero);
+  return t;
 }
 
 // Component c of the bodies i0..i3 of a 3N array, one per lane.
@@ -162,17 +182,30 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V fn_total = sel((wall | clip_pair) & (fn_trial < zero), zero, fn_trial);
     const V fn_damping = fn_total - fn_spring;
     // tangential_force_increment() / tangential_force_rate() and coulomb_split().
-    const V u = kRate ? load(L.u_state + j) : pu + vt * dt;
-    const V spring = -ks * u;
+    const V u_in = kRate ? load(L.u_state + j) : pu + vt * dt;
     const V damping = -load(L.cs + j) * (kRate ? vt : vtd);
     const V cap = mu * sel(fn_total < zero, zero, fn_total);  // std::max(fn_total, 0.0)
-    const V trial = spring + damping;
-    const M stick = abs_of(trial) <= cap;
-    const V slide_force = copysign_of(cap, trial);
     const M tangential = ~wall & friction;
-    const V ft_total = sel(tangential, sel(stick, trial, slide_force), zero);
-    const V ft_spring = sel(tangential, sel(stick, spring, slide_force), zero);
-    const V ft_damping = sel(tangential, sel(stick, damping, zero), zero);
+    Tangential T = tangential_law(u_in, damping, cap, ks, tangential);
+    V u = u_in;
+    if constexpr (kRate) {
+      if (c.project) {
+        // The adapter's post-step projection (ArkodeStepper, project()): u_s' = 0 without a shear spring
+        // or apart, -F_s / ks when sliding, u_s when sticking; then the law again at u_s'.
+        const M apart = ~(ov > zero);
+        const V u_proj = sel(~tangential | ~ks_positive | apart, zero, sel(T.stick, u_in, -T.ft_total / ks));
+        const V ks_slot = sel(wall, zero, ks);
+        store(L.u_proj + j, u_proj);
+        store(L.released + j, half * ks_slot * (u_in * u_in - u_proj * u_proj));
+        T = tangential_law(u_proj, damping, cap, ks, tangential);
+        u = u_proj;
+      }
+    }
+    const M stick = T.stick;
+    const V slide_force = T.slide_force;
+    const V ft_total = T.ft_total;
+    const V ft_spring = T.ft_spring;
+    const V ft_damping = T.ft_damping;
     // force_on_b = fn_total normal + ft_total t_ab; torques cross(arm, force_on_b).
     const V fbx = fn_total * nx + ft_total * tx;
     const V fby = fn_total * ny + ft_total * ty;
@@ -253,6 +286,10 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   c.clip_pair = pair.clip_tension;
   c.tangential = c.mu > 0.0 || c.ks > 0.0;
   c.has_dashpot_velocity = request.dashpot_velocity != nullptr;
+  c.project = kRate && request.project_shear;
+  double* __restrict projected = c.project ? result.projected_shear_m.data() : nullptr;
+  double released = 0.0;
+  bool changed = false;
   const double ks = c.ks;
 
   double spring_j = 0.0, damping_j = 0.0, slip_j = 0.0;
@@ -310,6 +347,13 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
         }
         if constexpr (kRate) {
           shear_rate[k] = 0.0;
+          if (c.project) {
+            projected[k] = L.u_proj[j];
+            if (L.u_proj[j] != L.u_state[j]) {
+              released += L.released[j];
+              changed = true;
+            }
+          }
         } else {
           new_history[k] = ContactHistory{};
           if (had) {
@@ -353,6 +397,13 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
         }
       }
       if constexpr (kRate) {
+        if (c.project) {
+          projected[k] = L.u_proj[j];
+          if (L.u_proj[j] != L.u_state[j]) {
+            released += L.released[j];
+            changed = true;
+          }
+        }
         shear_rate[k] = L.ft_rate[j];
         damping_w -= L.damp_w[j];
         if (L.sliding[j] != 0.0) slip_w += L.slip_w[j];
@@ -366,6 +417,10 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   acc.spring_energy_j += spring_j;
   acc.damping_increment_j += damping_j;
   acc.slip_increment_j += slip_j;
+  if (c.project) {  // one pass covers all slots (serial only), so these are the pass's totals
+    result.projection_released_j = released;
+    result.projection_changed = changed;
+  }
   acc.damping_power_w += damping_w;
   acc.slip_power_w += slip_w;
   acc.active_contacts += active;

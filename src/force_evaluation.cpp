@@ -6,7 +6,9 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <stdexcept>
 
+#include "disc_force_lanes.hpp"
 #include "disc_force_pass.hpp"
 
 namespace dem2d {
@@ -471,6 +473,9 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   }
   if (request.form == ShearForm::increment) r.new_history.resize(n_slots);
   if (request.form == ShearForm::rate) r.shear_rate_m_s.resize(n_slots);
+  r.projection_released_j = 0.0;
+  r.projection_changed = false;
+  if (request.project_shear) r.projected_shear_m.resize(n_slots);
   r.contacts.clear();
 
   const int max_threads = omp_get_max_threads();
@@ -516,6 +521,10 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.slot_active = nullptr;
 
   Accumulator total;
+  if (request.project_shear && !(disc_kernel && !threaded && request.form == ShearForm::rate &&
+                                 options.disc_lanes && disc_lanes_supported()))
+    throw std::logic_error(
+        "evaluate_forces: project_shear needs the serial plain-disc lanes (shear_projection_in_pass)");
   if (disc_kernel && !threaded) {
     r.generalized_force.assign(3 * n, 0.0);
     double* f = r.generalized_force.data();
@@ -635,6 +644,12 @@ void record_contacts_at(const Scene& scene, const StateView& state, ContactList&
   req.record_contacts = true;
   ForceWorkspace ws;
   evaluate_forces(scene, state, list, req, ws, result);
+}
+
+bool shear_projection_in_pass(const Scene& scene) {
+  const ForcePassOptions o = g_options;
+  return o.circle_fast_path && o.plain_disc_path && o.disc_kernel && o.disc_lanes && !o.threaded &&
+         disc_lanes_supported() && is_plain_disc_scene(scene);
 }
 
 }  // namespace dem2d

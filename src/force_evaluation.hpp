@@ -43,6 +43,12 @@ struct ForceRequest {
   bool record_normal_force = true;
   // Fill ForceResult::shear_force_n and phase (the ARKODE post-step Coulomb projection needs them).
   bool record_shear_force = false;
+  // Rate form: evaluate after the post-step Coulomb projection of the ARKODE adapter (arkode_stepper.hpp)
+  // in the same pass. Each slot's u_s goes to u_s' = 0 (wall, no shear spring, or apart), -F_s / ks
+  // (sliding at u_s) or stays (sticking); the outputs are those of the state with u_s' (the same bits as
+  // an evaluation there), and projected_shear_m / projection_released_j say what changed. Only on the
+  // plain-disc lanes (shear_projection_in_pass()); other passes refuse it.
+  bool project_shear = false;
 };
 
 // Where a slot stands in the Coulomb law: apart (overlap <= 0), sticking (|F_s| below the cap) or
@@ -65,6 +71,9 @@ struct ForceResult {
       generalized_force;  // 3N: fx, fy (N/m), torque (N m/m); gravity and loads on free bodies
   std::vector<ContactHistory> new_history;  // per slot (increment form: what to commit)
   std::vector<double> shear_rate_m_s;       // per slot (rate form)
+  std::vector<double> projected_shear_m;    // per slot, u_s' (project_shear)
+  double projection_released_j = 0.0;       // sum of ks (u_s^2 - u_s'^2) / 2 over the changed slots
+  bool projection_changed = false;          // some u_s' != u_s
   std::vector<double> normal_force_n;       // per slot, applied total (0 when apart); when requested
   std::vector<double> shear_force_n;        // per slot, on B along t (0 when apart); when requested
   std::vector<ContactPhase> phase;          // per slot; with shear_force_n
@@ -177,6 +186,10 @@ ForcePassOptions force_pass_options();
 
 void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,
                      const ForceRequest& request, ForceWorkspace& workspace, ForceResult& result);
+
+// Whether evaluate_forces takes ForceRequest::project_shear for this scene (plain discs on the lanes of
+// disc_force_lanes.hpp, serial, no contact modes or records of contacts).
+bool shear_projection_in_pass(const Scene& scene);
 
 // The contacts of a state, for checks, pictures and statistics: builds list afresh (default skin, no
 // history, so shear springs read as unstretched) and evaluates once with record_contacts.

@@ -91,6 +91,7 @@ struct Options {
   std::string cache_dir = "out/bench";
   std::size_t tile = 2500;  // discs per settled tile (larger N repeat it side by side)
   double skin_m = 0.0;      // 0: the library's default skin
+  int repeat = 1;           // timed runs per case; the fastest is reported (the least disturbed)
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -132,6 +133,8 @@ Options parse(int argc, char** argv) {
       o.tile = static_cast<std::size_t>(std::stod(v9));
     } else if (const char* v10 = value("--skin")) {
       o.skin_m = std::stod(v10);
+    } else if (const char* v11 = value("--repeat")) {
+      o.repeat = std::max(1, std::stoi(v11));
     } else if (a == "--vs-lammps") {
       o.vs_lammps = true;
     } else if (a == "--compare") {
@@ -139,9 +142,10 @@ Options parse(int argc, char** argv) {
     } else if (a == "--no-arkode") {
       o.arkode = false;
     } else if (a == "--help" || a == "-h") {
-      std::cout << "dem2d-bench [--n=1000,10000,...] [--steps=S] [--warmup=W] [--threads=1,2] [--vs-lammps]\n"
-                   "            [--compare] [--no-arkode] [--arkode-max-n=N] [--lammps-max-n=N]\n"
-                   "            [--settle-steps=S] [--cache-dir=out/bench] [--tile=2500] [--skin=m]\n";
+      std::cout
+          << "dem2d-bench [--n=1000,10000,...] [--steps=S] [--warmup=W] [--threads=1,2] [--vs-lammps]\n"
+             "            [--compare] [--no-arkode] [--arkode-max-n=N] [--lammps-max-n=N]\n"
+             "            [--settle-steps=S] [--cache-dir=out/bench] [--tile=2500] [--skin=m] [--repeat=R]\n";
       std::exit(0);
     } else {
       throw std::invalid_argument("unknown option '" + a + "' (see --help)");
@@ -427,33 +431,39 @@ void print_line(const char* label, std::size_t n, const Measure& m, int threads)
   std::fflush(stdout);
 }
 
-void run_arkode(const Bed& bed, long steps, double cd_seconds_per_step, int threads) {
+void run_arkode(const Bed& bed, long steps, double cd_seconds_per_step, int threads, int repeat) {
   dem2d::StepperChoice choice;
   choice.integrator = "arkode";
   choice.table = "classic-rk4";
   choice.adaptive = false;
   choice.dt_s = bed.dt_s;
-  std::unique_ptr<dem2d::Stepper> stepper;
-  try {
-    stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
-  } catch (const std::exception& e) {
-    std::printf("arkode: not available (%s)\n", e.what());
-    return;
-  }
   const long s = std::max(2L, steps / 4);
-  try {
-    stepper->advance_to(1);
-    const auto start = std::chrono::steady_clock::now();
-    stepper->advance_to(static_cast<std::uint64_t>(1 + s));
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double per_rhs = seconds / (4.0 * static_cast<double>(s));
-    std::printf(
-        "arkode classic-rk4    N=%-8zu ns/RHS=%.4g  RHS / central-difference step = %.3f  threads=%d  (%s)\n",
-        bed.state.body_count, 1e9 * per_rhs, per_rhs / cd_seconds_per_step, threads,
-        stepper->statistics().c_str());
-  } catch (const std::exception& e) {
-    std::printf("arkode: failed (%s)\n", e.what());
+  double per_rhs = 0.0;
+  std::string statistics;
+  for (int r = 0; r < repeat; ++r) {  // the fastest of the repeats
+    std::unique_ptr<dem2d::Stepper> stepper;
+    try {
+      stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+    } catch (const std::exception& e) {
+      std::printf("arkode: not available (%s)\n", e.what());
+      return;
+    }
+    try {
+      stepper->advance_to(1);
+      const auto start = std::chrono::steady_clock::now();
+      stepper->advance_to(static_cast<std::uint64_t>(1 + s));
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double this_rhs = seconds / (4.0 * static_cast<double>(s));
+      if (r == 0 || this_rhs < per_rhs) per_rhs = this_rhs;
+      statistics = stepper->statistics();
+    } catch (const std::exception& e) {
+      std::printf("arkode: failed (%s)\n", e.what());
+      return;
+    }
   }
+  std::printf(
+      "arkode classic-rk4    N=%-8zu ns/RHS=%.4g  RHS / central-difference step = %.3f  threads=%d  (%s)\n",
+      bed.state.body_count, 1e9 * per_rhs, per_rhs / cd_seconds_per_step, threads, statistics.c_str());
   std::fflush(stdout);
 }
 
@@ -614,10 +624,14 @@ int main(int argc, char** argv) {
         all.threaded = t > 1;  // the threaded pass (off by default in the library)
         dem2d::set_force_pass_options(all);
         last = run_central_difference(bed, warmup, steps, rss0, o.skin_m);
+        for (int r = 1; r < o.repeat; ++r) {  // the fastest of the repeats (same work, same result)
+          const Measure again = run_central_difference(bed, warmup, steps, rss0, o.skin_m);
+          if (again.seconds < last.seconds) last = again;
+        }
         by_threads[t] = last;
         print_line(t > 1 ? "central-difference thr" : "central-difference", n, last, t);
         cd_per_step = last.seconds / static_cast<double>(last.steps);
-        if (o.arkode && n <= o.arkode_max_n) run_arkode(bed, steps, cd_per_step, t);
+        if (o.arkode && n <= o.arkode_max_n) run_arkode(bed, steps, cd_per_step, t, o.repeat);
       }
       if (lammps && n <= o.lammps_max_n) {
         const std::string dir = o.cache_dir + "/lammps_" + std::to_string(n);
