@@ -4,12 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "arkode_stepper.hpp"
 #include "arkode_tables.hpp"
 #include "arkode_vector_ops.hpp"
 #include "critical_time_step.hpp"
+#include "force_evaluation.hpp"
 #include "make_stepper.hpp"
 #include "test_support.hpp"
 
@@ -209,6 +211,44 @@ TEST(ArkodeLedger, AdaptiveDormandPrinceClosesToOneMillionthOfTurnover) {
   ASSERT_GT(r.damping_j, 0.0);
   ASSERT_GT(r.slip_j, 0.0);
   EXPECT_LT(std::abs(r.energy_error_j), 1e-6 * turnover);
+}
+
+// The projection inside the end-state pass (fixed steps on plain discs, ArkodeStepper::Impl,
+// fused_projection) must be the same algorithm as the projection after a separate evaluation: the pass
+// evaluates at u_s' with the same operations, so the two runs must agree to the last bit (tolerance
+// zero). (What it saves, one force evaluation per projecting step, is measured by dem2d-bench.)
+TEST(ArkodeProjection, InPassProjectionEqualsSeparateProjectionBits) {
+  testing::SceneBuilder sb;
+  packing(sb, 50);
+  const Scene& scene = sb.scene;
+  const double dt = 0.05 * critical_time_step(scene).dt_s;
+  const std::uint64_t steps = 3000;  // discs fall, land and slide: a quarter of the steps project
+  auto run = [&](bool in_pass) {
+    ForcePassOptions o;
+    o.disc_lanes = in_pass;  // the projection in the pass needs the lanes; without them: a separate one
+    set_force_pass_options(o);
+    ArkodeStepper rk(scene, sb.state(), arkode_choice("classic-rk4", dt));
+    rk.advance_to(steps);
+    set_force_pass_options(ForcePassOptions{});
+    return std::make_pair(rk.synchronized_state(), std::make_pair(rk.row(), rk.counters()));
+  };
+  if (!shear_projection_in_pass(scene)) GTEST_SKIP() << "no disc lanes in this build or on this processor";
+  const auto fused = run(true);
+  const auto separate = run(false);
+  ASSERT_EQ(fused.first.data.size(), separate.first.data.size());
+  EXPECT_EQ(std::memcmp(fused.first.data.data(), separate.first.data.data(),
+                        fused.first.data.size() * sizeof(double)),
+            0);
+  const LedgerRow& a = fused.second.first;
+  const LedgerRow& b = separate.second.first;
+  EXPECT_EQ(std::memcmp(&a.slip_j, &b.slip_j, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&a.energy_error_j, &b.energy_error_j, sizeof(double)), 0);
+  const ArkodeCounters& cf = fused.second.second;
+  const ArkodeCounters& cs = separate.second.second;
+  std::printf("projection: %ld projections in %ld steps; force evaluations %ld in the pass, %ld separate\n",
+              cf.projections, cf.steps, cf.force_evaluations, cs.force_evaluations);
+  EXPECT_GT(cf.projections, static_cast<long>(steps) / 10);  // the projection did work on this run
+  EXPECT_EQ(cf.projections, cs.projections);
 }
 
 // ---------------------------------------------------------------------------------------------
