@@ -9,17 +9,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "gnuplot_text.hpp"
 #include "paper_figures.hpp"
 
 namespace dem2d::plots {
 
 namespace {
-
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
 
 struct Outline {
   std::string kind;

@@ -7,22 +7,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "gnuplot_text.hpp"
+
 namespace dem2d::plots {
 
-namespace {
-
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::string png_terminal() {
   static const std::string name = [] {

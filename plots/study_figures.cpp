@@ -5,17 +5,12 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "gnuplot_text.hpp"
 #include "paper_figures.hpp"
 
 namespace dem2d::plots {
 
 namespace {
-
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
 
 bool has_data_rows(const std::string& path) {
   std::ifstream in(path);

@@ -25,8 +25,6 @@ namespace dem2d {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string number_text(double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);

@@ -9,8 +9,6 @@ namespace dem2d {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Unsigned shoelace area of a vertex ring (m^2); 0 for fewer than three vertices.
 double ring_area_m2(const std::vector<Vec2>& ring_m) {
   const std::size_t n = ring_m.size();

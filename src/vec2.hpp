@@ -6,6 +6,8 @@
 
 namespace dem2d {
 
+inline constexpr double kPi = 3.14159265358979323846;
+
 struct Vec2 {
   double x = 0.0;
   double y = 0.0;

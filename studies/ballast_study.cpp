@@ -56,7 +56,6 @@ namespace dem2d::studies {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 
 // A flat INI: section.key -> value; every key must be read (unknown keys are refused).
 class Ini {

@@ -40,7 +40,6 @@ using testing::ProgramRun;
 using testing::run_dem2d;
 using testing::slurp;
 
-constexpr double kPi = 3.14159265358979323846;
 
 Domain paper_domain() {
   Domain d;

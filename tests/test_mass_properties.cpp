@@ -17,7 +17,6 @@
 namespace dem2d {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRoundOff = 1e-12;
 
 void expect_rel(double actual, double expected, double tolerance) {
