@@ -12,7 +12,6 @@ namespace dem2d {
 
 namespace {
 
-
 double uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
 }

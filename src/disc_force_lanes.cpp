@@ -261,12 +261,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   ContactPhase* phase_out = out.phase;
   const std::array<Wall, 4> walls = scene.domain.walls();
 
-  // The coefficients of slot_coefficients(), as in disc_slots().
-  ContactSlot pair_probe;
-  pair_probe.key.body_b = 0;
-  const ContactCoefficients pair = slot_coefficients(scene.material, pair_probe);
-  ContactSlot wall_probe;
-  wall_probe.key.body_b = kWallBody;
+  const DiscPassCoefficients co = disc_pass_coefficients(scene.material);
   LawConstants c;
   c.x = state.position;
   c.v = state.velocity;
@@ -279,12 +274,12 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
     c.wall_py[w] = walls[w].point.y;
   }
   c.dt = request.dt_s;
-  c.kn_pair = pair.normal_stiffness_n_m;
-  c.kn_wall = slot_coefficients(scene.material, wall_probe).normal_stiffness_n_m;
-  c.ks = pair.shear_stiffness_n_m;
-  c.mu = pair.friction_coefficient;
-  c.clip_pair = pair.clip_tension;
-  c.tangential = c.mu > 0.0 || c.ks > 0.0;
+  c.kn_pair = co.kn_pair_n_m;
+  c.kn_wall = co.kn_wall_n_m;
+  c.ks = co.ks_n_m;
+  c.mu = co.mu;
+  c.clip_pair = co.clip_pair;
+  c.tangential = co.tangential;
   c.has_dashpot_velocity = request.dashpot_velocity != nullptr;
   c.project = kRate && request.project_shear;
   double* __restrict projected = c.project ? result.projected_shear_m.data() : nullptr;

@@ -34,18 +34,13 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
   const double* shear_state = request.shear_displacement_m;  // rate form: u_s per slot
   const std::array<Wall, 4> walls = scene.domain.walls();
 
-  // The coefficients of slot_coefficients(), as scalars (walls: frictionless, undamped, always clipped).
-  ContactSlot pair_probe;
-  pair_probe.key.body_b = 0;
-  const ContactCoefficients pair = slot_coefficients(scene.material, pair_probe);
-  ContactSlot wall_probe;
-  wall_probe.key.body_b = kWallBody;
-  const double kn_pair = pair.normal_stiffness_n_m;
-  const double kn_wall = slot_coefficients(scene.material, wall_probe).normal_stiffness_n_m;
-  const double ks = pair.shear_stiffness_n_m;
-  const double mu = pair.friction_coefficient;
-  const bool clip_pair = pair.clip_tension;
-  const bool tangential = mu > 0.0 || ks > 0.0;
+  const DiscPassCoefficients co = disc_pass_coefficients(scene.material);
+  const double kn_pair = co.kn_pair_n_m;
+  const double kn_wall = co.kn_wall_n_m;
+  const double ks = co.ks_n_m;
+  const double mu = co.mu;
+  const bool clip_pair = co.clip_pair;
+  const bool tangential = co.tangential;
 
   // Local sums (the accumulator is written once at the end, so the loop keeps them in registers).
   double spring_j = 0.0, damping_j = 0.0, slip_j = 0.0;
@@ -232,6 +227,22 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
 }
 
 }  // namespace
+
+DiscPassCoefficients disc_pass_coefficients(const Material& material) {
+  ContactSlot pair_probe;
+  pair_probe.key.body_b = 0;
+  const ContactCoefficients pair = slot_coefficients(material, pair_probe);
+  ContactSlot wall_probe;
+  wall_probe.key.body_b = kWallBody;
+  DiscPassCoefficients c;
+  c.kn_pair_n_m = pair.normal_stiffness_n_m;
+  c.kn_wall_n_m = slot_coefficients(material, wall_probe).normal_stiffness_n_m;
+  c.ks_n_m = pair.shear_stiffness_n_m;
+  c.mu = pair.friction_coefficient;
+  c.clip_pair = pair.clip_tension;
+  c.tangential = c.mu > 0.0 || c.ks_n_m > 0.0;
+  return c;
+}
 
 void evaluate_disc_slots(const Scene& scene, const StateView& state, const ContactList& list,
                          const ForceRequest& request, const double* radius_m, const DiscPassOutput& out,

@@ -30,6 +30,18 @@ struct DiscPassOutput {
   ContactPhase* phase = nullptr;
 };
 
+// The contact coefficients of a plain-disc scene's pass, as slot_coefficients() gives them (pairs share
+// one material; walls are frictionless, undamped and always clipped).
+struct DiscPassCoefficients {
+  double kn_pair_n_m = 0.0;
+  double kn_wall_n_m = 0.0;
+  double ks_n_m = 0.0;
+  double mu = 0.0;
+  bool clip_pair = false;
+  bool tangential = false;  // mu > 0 or ks > 0
+};
+DiscPassCoefficients disc_pass_coefficients(const Material& material);
+
 // Evaluates the slots of out's range and adds the ledger terms into acc; writes result.new_history
 // (increment form) or result.shear_rate_m_s (rate form), both sized by the caller. radius_m: per body.
 void evaluate_disc_slots(const Scene& scene, const StateView& state, const ContactList& list,

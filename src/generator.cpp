@@ -11,7 +11,6 @@ namespace dem2d {
 
 namespace {
 
-
 // A uniform bucket grid of the discs, cell size 2 rmax: every overlapping pair is in the 3 x 3
 // neighbourhood. Library-local; the contact search proper lives in cell_grid.hpp.
 class DiscGrid {

@@ -40,7 +40,6 @@ using testing::ProgramRun;
 using testing::run_dem2d;
 using testing::slurp;
 
-
 Domain paper_domain() {
   Domain d;
   d.xmax_m = 0.855;
