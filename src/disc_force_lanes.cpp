@@ -412,10 +412,8 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   acc.spring_energy_j += spring_j;
   acc.damping_increment_j += damping_j;
   acc.slip_increment_j += slip_j;
-  if (c.project) {  // one pass covers all slots (serial only), so these are the pass's totals
-    result.projection_released_j = released;
-    result.projection_changed = changed;
-  }
+  acc.projection_released_j += released;  // 0 unless c.project
+  acc.projection_changed = acc.projection_changed || changed;
   acc.damping_power_w += damping_w;
   acc.slip_power_w += slip_w;
   acc.active_contacts += active;

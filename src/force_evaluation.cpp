@@ -405,6 +405,8 @@ void merge(Accumulator& into, const Accumulator& part) {
   into.slip_power_w += part.slip_power_w;
   into.external_power_w += part.external_power_w;
   into.active_contacts += part.active_contacts;
+  into.projection_released_j += part.projection_released_j;
+  into.projection_changed = into.projection_changed || part.projection_changed;
   if (part.max_overlap_ratio > into.max_overlap_ratio) {  // first maximum in slot order, as serially
     into.max_overlap_ratio = part.max_overlap_ratio;
     into.max_overlap_body = part.max_overlap_body;
@@ -473,8 +475,6 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   }
   if (request.form == ShearForm::increment) r.new_history.resize(n_slots);
   if (request.form == ShearForm::rate) r.shear_rate_m_s.resize(n_slots);
-  r.projection_released_j = 0.0;
-  r.projection_changed = false;
   if (request.project_shear) r.projected_shear_m.resize(n_slots);
   r.contacts.clear();
 
@@ -521,10 +521,10 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.slot_active = nullptr;
 
   Accumulator total;
-  if (request.project_shear && !(disc_kernel && !threaded && request.form == ShearForm::rate &&
-                                 options.disc_lanes && disc_lanes_supported()))
+  if (request.project_shear &&
+      !(disc_kernel && request.form == ShearForm::rate && options.disc_lanes && disc_lanes_supported()))
     throw std::logic_error(
-        "evaluate_forces: project_shear needs the serial plain-disc lanes (shear_projection_in_pass)");
+        "evaluate_forces: project_shear needs the plain-disc lanes (shear_projection_in_pass)");
   if (disc_kernel && !threaded) {
     r.generalized_force.assign(3 * n, 0.0);
     double* f = r.generalized_force.data();
@@ -634,6 +634,8 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   r.active_contacts = total.active_contacts;
   r.max_overlap_ratio = total.max_overlap_ratio;
   r.max_overlap_body = total.max_overlap_body;
+  r.projection_released_j = total.projection_released_j;
+  r.projection_changed = total.projection_changed;
 }
 
 void record_contacts_at(const Scene& scene, const StateView& state, ContactList& list, ForceResult& result) {
@@ -648,8 +650,8 @@ void record_contacts_at(const Scene& scene, const StateView& state, ContactList&
 
 bool shear_projection_in_pass(const Scene& scene) {
   const ForcePassOptions o = g_options;
-  return o.circle_fast_path && o.plain_disc_path && o.disc_kernel && o.disc_lanes && !o.threaded &&
-         disc_lanes_supported() && is_plain_disc_scene(scene);
+  return o.circle_fast_path && o.plain_disc_path && o.disc_kernel && o.disc_lanes && disc_lanes_supported() &&
+         is_plain_disc_scene(scene);
 }
 
 }  // namespace dem2d

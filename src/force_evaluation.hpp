@@ -128,6 +128,8 @@ struct ForceAccumulator {
   std::size_t active_contacts = 0;
   double max_overlap_ratio = 0.0;
   std::uint32_t max_overlap_body = 0;
+  double projection_released_j = 0.0;  // project_shear
+  bool projection_changed = false;
 };
 
 // Scratch space reused between calls (world vertices of polygons); holds no physics. Between
@@ -188,7 +190,9 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
                      const ForceRequest& request, ForceWorkspace& workspace, ForceResult& result);
 
 // Whether evaluate_forces takes ForceRequest::project_shear for this scene (plain discs on the lanes of
-// disc_force_lanes.hpp, serial, no contact modes or records of contacts).
+// disc_force_lanes.hpp, serial or threaded, no contact modes or records of contacts). Threaded, the
+// released energy is summed per thread range and then in thread order (deterministic for a fixed thread
+// count, within round-off of the serial sum).
 bool shear_projection_in_pass(const Scene& scene);
 
 // The contacts of a state, for checks, pictures and statistics: builds list afresh (default skin, no

@@ -1,5 +1,6 @@
 // The ARKODE adapter (issue 4) held to closed forms. Each test opens with its physics.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <chrono>
 #include <cmath>
@@ -223,18 +224,22 @@ TEST(ArkodeProjection, InPassProjectionEqualsSeparateProjectionBits) {
   const Scene& scene = sb.scene;
   const double dt = 0.05 * critical_time_step(scene).dt_s;
   const std::uint64_t steps = 3000;  // discs fall, land and slide: a quarter of the steps project
-  auto run = [&](bool in_pass) {
+  auto run = [&](bool in_pass, int threads) {
     ForcePassOptions o;
     o.disc_lanes = in_pass;  // the projection in the pass needs the lanes; without them: a separate one
+    o.threaded = threads > 1;
+    o.min_parallel_slots = 0;
     set_force_pass_options(o);
+    omp_set_num_threads(threads);
     ArkodeStepper rk(scene, sb.state(), arkode_choice("classic-rk4", dt));
     rk.advance_to(steps);
     set_force_pass_options(ForcePassOptions{});
+    omp_set_num_threads(1);
     return std::make_pair(rk.synchronized_state(), std::make_pair(rk.row(), rk.counters()));
   };
   if (!shear_projection_in_pass(scene)) GTEST_SKIP() << "no disc lanes in this build or on this processor";
-  const auto fused = run(true);
-  const auto separate = run(false);
+  const auto fused = run(true, 1);
+  const auto separate = run(false, 1);
   ASSERT_EQ(fused.first.data.size(), separate.first.data.size());
   EXPECT_EQ(std::memcmp(fused.first.data.data(), separate.first.data.data(),
                         fused.first.data.size() * sizeof(double)),
@@ -243,6 +248,14 @@ TEST(ArkodeProjection, InPassProjectionEqualsSeparateProjectionBits) {
   const LedgerRow& b = separate.second.first;
   EXPECT_EQ(std::memcmp(&a.slip_j, &b.slip_j, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&a.energy_error_j, &b.energy_error_j, sizeof(double)), 0);
+  // Two threads: the forces are gathered in slot order (the same bits, so the same state); the released
+  // energy is summed per thread range, so the ledger agrees to round-off (1e-12 of the slip, which holds
+  // about 1e3 additions of terms of one sign).
+  const auto threaded = run(true, 2);
+  EXPECT_EQ(std::memcmp(fused.first.data.data(), threaded.first.data.data(),
+                        fused.first.data.size() * sizeof(double)),
+            0);
+  EXPECT_NEAR(threaded.second.first.slip_j, a.slip_j, 1e-12 * std::abs(a.slip_j));
   const ArkodeCounters& cf = fused.second.second;
   const ArkodeCounters& cs = separate.second.second;
   std::printf("projection: %ld projections in %ld steps; force evaluations %ld in the pass, %ld separate\n",

@@ -63,7 +63,7 @@ Outcome run(int threads, bool threaded, ForcePassOptions options = {}) {
   omp_set_num_threads(threads);
   const double dt = 0.1 * critical_time_step(scene).dt_s;
   auto stepper = testing::central_difference(scene, b.state(), dt);
-  stepper->advance_to(800);
+  stepper->advance_to(500);  // enough for impacts, sliding and ended contacts; the suite runs under ASan too
   Outcome out{stepper->synchronized_state(), stepper->row()};
   set_force_pass_options(ForcePassOptions{});
   return out;
