@@ -1,4 +1,4 @@
-// The plain-disc increment pass in blocks of lanes (see disc_force_lanes.hpp). Every expression of the
+// The plain-disc contact pass in blocks of lanes (see disc_force_lanes.hpp). Every expression of the
 // law pass is the expression of disc_slots() (disc_force_pass.cpp), operand for operand; the comments
 // name the line it mirrors.
 #include "disc_force_lanes.hpp"

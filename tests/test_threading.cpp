@@ -61,9 +61,11 @@ Outcome run(int threads, bool threaded, ForcePassOptions options = {}) {
   options.min_parallel_slots = 0;
   set_force_pass_options(options);
   omp_set_num_threads(threads);
-  const double dt = 0.1 * critical_time_step(scene).dt_s;
+  // The critical step of this scene (a 3 x 3 eigenproblem per body) once for all runs: it was most of the
+  // time of each run, and 80 s of the seven-run comparison below under the sanitizers.
+  static const double dt = 0.1 * critical_time_step(scene).dt_s;
   auto stepper = testing::central_difference(scene, b.state(), dt);
-  stepper->advance_to(500);  // enough for impacts, sliding and ended contacts; the suite runs under ASan too
+  stepper->advance_to(3000);
   Outcome out{stepper->synchronized_state(), stepper->row()};
   set_force_pass_options(ForcePassOptions{});
   return out;
@@ -114,6 +116,8 @@ TEST(Threading, PlainDiscPathEqualsGenericBits) {
   ForcePassOptions lanes = kernel;
   lanes.disc_lanes = true;
   const Outcome reference = run(1, false, generic);
+  EXPECT_GT(reference.row.contacts, 100u);  // the comparison covers contacts in force ...
+  EXPECT_GT(reference.row.slip_j, 0.0);     // ... and sliding ones
   const Outcome serial[] = {run(1, false, circle), run(1, false, plain), run(1, false, kernel),
                             run(1, false, lanes)};
   for (const Outcome& other : serial) {
