@@ -409,16 +409,19 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       }
     }
   }
-  acc.spring_energy_j += spring_j;
-  acc.damping_increment_j += damping_j;
-  acc.slip_increment_j += slip_j;
-  acc.projection_released_j += released;  // 0 unless c.project
-  acc.projection_changed = acc.projection_changed || changed;
-  acc.damping_power_w += damping_w;
-  acc.slip_power_w += slip_w;
-  acc.active_contacts += active;
-  acc.max_overlap_ratio = max_ratio;
-  acc.max_overlap_body = max_body;
+  // The local sums (kept in registers by the loop) into the accumulator, once.
+  ForceAccumulator part;
+  part.spring_energy_j = spring_j;
+  part.damping_increment_j = damping_j;
+  part.slip_increment_j = slip_j;
+  part.damping_power_w = damping_w;
+  part.slip_power_w = slip_w;
+  part.active_contacts = active;
+  part.max_overlap_ratio = max_ratio;
+  part.max_overlap_body = max_body;
+  part.projection_released_j = released;  // 0 unless c.project
+  part.projection_changed = changed;
+  merge_into(acc, part);
 }
 
 }  // namespace

@@ -216,14 +216,17 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
       if (sliding) slip_w += ft_slip_w;
     }
   }
-  acc.spring_energy_j += spring_j;
-  acc.damping_increment_j += damping_j;
-  acc.slip_increment_j += slip_j;
-  acc.damping_power_w += damping_w;
-  acc.slip_power_w += slip_w;
-  acc.active_contacts += active;
-  acc.max_overlap_ratio = max_ratio;
-  acc.max_overlap_body = max_body;
+  // The local sums (kept in registers by the loop) into the accumulator, once.
+  ForceAccumulator part;
+  part.spring_energy_j = spring_j;
+  part.damping_increment_j = damping_j;
+  part.slip_increment_j = slip_j;
+  part.damping_power_w = damping_w;
+  part.slip_power_w = slip_w;
+  part.active_contacts = active;
+  part.max_overlap_ratio = max_ratio;
+  part.max_overlap_body = max_body;
+  merge_into(acc, part);
 }
 
 }  // namespace

@@ -397,7 +397,9 @@ void build_gather_table(const ContactList& list, std::size_t n, ForceWorkspace& 
   ws.gather_slots = n_slots;
 }
 
-void merge(Accumulator& into, const Accumulator& part) {
+}  // namespace
+
+void merge_into(ForceAccumulator& into, const ForceAccumulator& part) {
   into.spring_energy_j += part.spring_energy_j;
   into.damping_increment_j += part.damping_increment_j;
   into.slip_increment_j += part.slip_increment_j;
@@ -412,8 +414,6 @@ void merge(Accumulator& into, const Accumulator& part) {
     into.max_overlap_body = part.max_overlap_body;
   }
 }
-
-}  // namespace
 
 void set_force_pass_options(const ForcePassOptions& options) { g_options = options; }
 ForcePassOptions force_pass_options() { return g_options; }
@@ -621,7 +621,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
         add_body_loads(scene, state, request, f, i, body_parts[t]);
       }
     }
-    for (std::size_t t = 0; t < tn; ++t) merge(total, slot_parts[t]);
+    for (std::size_t t = 0; t < tn; ++t) merge_into(total, slot_parts[t]);
     for (std::size_t t = 0; t < tn; ++t) total.external_power_w += body_parts[t].external_power_w;
   }
 

@@ -132,6 +132,10 @@ struct ForceAccumulator {
   bool projection_changed = false;
 };
 
+// Adds part's sums into into; the maximum overlap stays into's unless part's is larger (the first
+// maximum in slot order when parts are merged in slot order).
+void merge_into(ForceAccumulator& into, const ForceAccumulator& part);
+
 // Scratch space reused between calls (world vertices of polygons); holds no physics. Between
 // contact-list rebuilds evaluate_forces allocates nothing. The circle cache below is keyed on the scene's
 // address and primitive count: a workspace must not outlive an in-place edit of its scene's shapes.
