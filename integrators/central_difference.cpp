@@ -1,5 +1,8 @@
 #include "central_difference.hpp"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -24,14 +27,13 @@ void check_row(const LedgerRow& row, const Scene& scene) {
 
 CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& initial,
                                      const CentralDifferenceSettings& settings)
-    : scene_(scene), settings_(settings), state_(initial) {
+    : scene_(scene), settings_(settings), state_(initial), table_(scene) {
   list_.skin_m = settings_.skin_m > 0.0 ? settings_.skin_m : default_skin(scene_);
   const std::size_t n = state_.body_count;
   velocity_next_.assign(3 * n, 0.0);
-  acceleration_prev_.assign(3 * n, 0.0);
-  dashpot_velocity_.assign(3 * n, 0.0);
-  external_prev_.assign(3 * n, 0.0);
-  external_now_.assign(3 * n, 0.0);
+  if (settings_.dashpot == DashpotVelocity::extrapolated) dashpot_velocity_.assign(3 * n, 0.0);
+  external_prev_.assign(3 * table_.special.size(), 0.0);
+  external_now_.assign(3 * table_.special.size(), 0.0);
   // Fixed bodies move at their prescribed velocity whatever the file said.
   for (std::size_t i = 0; i < n; ++i) {
     const Body& b = scene_.bodies[i];
@@ -49,9 +51,14 @@ double CentralDifference::load_scale(double time_s) const {
   return settings_.load_scale ? settings_.load_scale(settings_.load_context, time_s) : 1.0;
 }
 
+bool CentralDifference::threaded() const {
+  return force_pass_options().threaded && omp_get_max_threads() > 1 &&
+         state_.body_count >= kMinParallelBodies;
+}
+
 void CentralDifference::evaluate(bool startup) {
   const StateView view = state_.view();
-  if (list_.needs_rebuild(scene_, view)) {
+  if (list_.needs_rebuild(scene_, view, threaded())) {
     // Remap the committed history into the spare buffer (the next evaluation overwrites it anyway)
     // rather than into a fresh array: one history array less at the peak.
     std::vector<std::int64_t> previous_index;
@@ -71,83 +78,46 @@ void CentralDifference::evaluate(bool startup) {
   req.history = history_.empty() ? nullptr : history_.data();
   req.load_scale = load_scale(time);
   req.record_normal_force = false;  // not used here: no per-slot force array
-  if (settings_.dashpot == DashpotVelocity::extrapolated && !startup) {
-    const double* vh = state_.velocity();
-    for (std::size_t k = 0; k < dashpot_velocity_.size(); ++k)
-      dashpot_velocity_[k] = vh[k] + 0.5 * dt * acceleration_prev_[k];
-    req.dashpot_velocity = dashpot_velocity_.data();
-  }
+  // The extrapolated dashpot velocity v_{n-1/2} + dt a_{n-1} / 2 was written by the last step's body pass.
+  const bool extrapolated = settings_.dashpot == DashpotVelocity::extrapolated;
+  if (extrapolated && !startup) req.dashpot_velocity = dashpot_velocity_.data();
+  // The kick and the ledger's body terms run inside the pass, on each chunk of bodies as soon as its
+  // forces are final (central_difference_bodies.hpp). The dashpot velocities of this step are read by
+  // the pass's slot loop, which is over before any chunk is finished, so the next step's may be written
+  // into the same array.
+  body_parts_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), BodyPassSums{});
+  BodyPassInput in;
+  in.scene = &scene_;
+  in.table = &table_;
+  in.x = view.position;
+  in.v = view.velocity;
+  in.velocity_next = velocity_next_.data();
+  in.dashpot_next = extrapolated ? dashpot_velocity_.data() : nullptr;
+  in.external_prev = external_prev_.data();
+  in.external_now = external_now_.data();
+  in.dt_s = dt;
+  in.load_scale = req.load_scale;
+  in.startup = startup;
+  in.parts = body_parts_.data();
+  req.body_hook.run = &central_difference_bodies;
+  req.body_hook.context = &in;
   evaluate_forces(scene_, view, list_, req, workspace_, result_);
   ++evaluations_;
+  restored_acceleration_.clear();
   history_.swap(result_.new_history);
+  load_scale_ = req.load_scale;
 
   damping_j_ += result_.damping_increment_j;
   slip_j_ += result_.slip_increment_j;
-
-  // External work, trapezoid over x_{n-1} -> x_n = dt v_{n-1/2}; kick to v_{n+1/2}; product kinetic energy.
-  const std::size_t n = state_.body_count;
-  const double* v = state_.velocity();
-  const double* f = result_.generalized_force.data();
-  const double kick = startup ? 0.5 * dt : dt;
-  double kinetic = 0.0;
-  double work = 0.0;
-  // Potential energy and the monitors in the same pass (potential_energy() and fill_monitors(): the same
-  // sums in the same order).
-  double potential = 0.0;
-  MonitorSums monitors;
-  const double* x = view.position;
-  const Vec2 g = scene_.gravity_m_s2;
-  // Velocities at level n for the monitors: written into the dashpot buffer, whose values the force
-  // pass has used already (scratch either way).
-  std::vector<double>& speed_level = dashpot_velocity_;
-  speed_level.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Body& b = scene_.bodies[i];
-    double* e = &external_now_[3 * i];
-    if (b.fixed) {
-      e[0] = -f[3 * i];
-      e[1] = -f[3 * i + 1];
-      e[2] = -f[3 * i + 2];
-      for (int c = 0; c < 3; ++c) velocity_next_[3 * i + c] = v[3 * i + c];
-    } else {
-      e[0] = req.load_scale * b.external_force_n.x;
-      e[1] = req.load_scale * b.external_force_n.y;
-      e[2] = req.load_scale * b.external_torque_n_m;
-      const double inv_m = 1.0 / b.mass_kg;
-      const double inv_i = b.inertia_kg_m2 > 0.0 ? 1.0 / b.inertia_kg_m2 : 0.0;
-      acceleration_prev_[3 * i] = f[3 * i] * inv_m;
-      acceleration_prev_[3 * i + 1] = f[3 * i + 1] * inv_m;
-      acceleration_prev_[3 * i + 2] = f[3 * i + 2] * inv_i;
-      velocity_next_[3 * i] = v[3 * i] + kick * f[3 * i] * inv_m;
-      velocity_next_[3 * i + 1] = v[3 * i + 1] + kick * f[3 * i + 1] * inv_m;
-      velocity_next_[3 * i + 2] = v[3 * i + 2] + kick * f[3 * i + 2] * inv_i;
-      const double* vn = &velocity_next_[3 * i];
-      // E_k(n) = m v_{n-1/2} . v_{n+1/2} / 2; at the start v_{-1/2} = v_0 - (v_{1/2} - v_0).
-      double vx_prev = v[3 * i], vy_prev = v[3 * i + 1], w_prev = v[3 * i + 2];
-      if (startup) {
-        vx_prev = 2.0 * v[3 * i] - vn[0];
-        vy_prev = 2.0 * v[3 * i + 1] - vn[1];
-        w_prev = 2.0 * v[3 * i + 2] - vn[2];
-      }
-      kinetic +=
-          0.5 * b.mass_kg * (vx_prev * vn[0] + vy_prev * vn[1]) + 0.5 * b.inertia_kg_m2 * w_prev * vn[2];
-    }
-    if (!startup)
-      for (int c = 0; c < 3; ++c) work += 0.5 * (external_prev_[3 * i + c] + e[c]) * v[3 * i + c] * dt;
-    for (int c = 0; c < 3; ++c)
-      speed_level[3 * i + c] = startup ? v[3 * i + c] : 0.5 * (v[3 * i + c] + velocity_next_[3 * i + c]);
-    if (!b.fixed) {
-      potential -= b.mass_kg * dot(g, Vec2{x[3 * i], x[3 * i + 1]});
-      monitors.add(f[3 * i], f[3 * i + 1], speed_level[3 * i], speed_level[3 * i + 1]);
-    }
-  }
-  external_j_ += work;
+  BodyPassSums sums;
+  for (const BodyPassSums& p : body_parts_) sums.add(p);
+  external_j_ += sums.work_j;
   external_prev_.swap(external_now_);
 
   row_.step = step_;
   row_.time_s = time;
-  row_.kinetic_j = kinetic;
-  row_.potential_j = potential;
+  row_.kinetic_j = sums.kinetic_j;
+  row_.potential_j = sums.potential_j;
   row_.spring_j = result_.spring_energy_j;
   row_.damping_j = damping_j_;
   row_.slip_j = slip_j_;
@@ -156,7 +126,7 @@ void CentralDifference::evaluate(bool startup) {
   row_.contacts = result_.active_contacts;
   row_.max_overlap_ratio = result_.max_overlap_ratio;
   row_.max_overlap_body = result_.max_overlap_body;
-  monitors.finish(row_);
+  sums.monitors.finish(row_);
   check_row(row_, scene_);
 }
 
@@ -164,9 +134,12 @@ void CentralDifference::kick_drift() {
   const std::size_t n = state_.body_count;
   double* x = state_.position();
   double* v = state_.velocity();
+  const double* vn = velocity_next_.data();
   const double dt = settings_.dt_s;
-  for (std::size_t k = 0; k < 3 * n; ++k) {
-    v[k] = velocity_next_[k];
+  const std::ptrdiff_t m = static_cast<std::ptrdiff_t>(3 * n);
+#pragma omp parallel for schedule(static) if (threaded())
+  for (std::ptrdiff_t k = 0; k < m; ++k) {
+    v[k] = vn[k];
     x[k] += dt * v[k];
   }
   ++step_;
@@ -207,8 +180,21 @@ CentralDifferenceCheckpoint CentralDifference::checkpoint() const {
   c.dt_s = settings_.dt_s;
   c.state = state_;
   c.velocity_next = velocity_next_;
-  c.acceleration_prev = acceleration_prev_;
-  c.external_prev = external_prev_;
+  // a_n of free bodies and the external forces at n, in the checkpoint's 3N form (zero elsewhere).
+  const std::size_t n = state_.body_count;
+  c.acceleration_prev.assign(3 * n, 0.0);
+  if (!restored_acceleration_.empty()) c.acceleration_prev = restored_acceleration_;
+  for (std::size_t i = 0; i < n && restored_acceleration_.empty(); ++i) {
+    if (table_.kind[i] == BodyKind::fixed) continue;
+    const BodyDynamics& d = table_.dynamics[i];
+    const BodyForce F = total_body_force(scene_, table_, result_.generalized_force.data(), i, load_scale_);
+    c.acceleration_prev[3 * i] = F.fx * d.inv_mass;
+    c.acceleration_prev[3 * i + 1] = F.fy * d.inv_mass;
+    c.acceleration_prev[3 * i + 2] = F.tz * d.inv_inertia;
+  }
+  c.external_prev.assign(3 * n, 0.0);
+  for (std::size_t j = 0; j < table_.special.size(); ++j)
+    for (int k = 0; k < 3; ++k) c.external_prev[3 * table_.special[j] + k] = external_prev_[3 * j + k];
   c.slots = list_.slots;
   c.skin_m = list_.skin_m;
   c.build_count = list_.build_count;
@@ -242,8 +228,13 @@ void CentralDifference::restore(const CentralDifferenceCheckpoint& c) {
   evaluations_ = c.evaluations;
   state_ = c.state;
   velocity_next_ = c.velocity_next;
-  acceleration_prev_ = c.acceleration_prev;
-  external_prev_ = c.external_prev;
+  for (std::size_t j = 0; j < table_.special.size(); ++j)
+    for (int k = 0; k < 3; ++k) external_prev_[3 * j + k] = c.external_prev[3 * table_.special[j] + k];
+  // The next step's dashpot velocities, v_{n+1/2} + dt a_n / 2 (as the body pass computes them).
+  if (!dashpot_velocity_.empty())
+    for (std::size_t k = 0; k < 3 * n; ++k)
+      dashpot_velocity_[k] = velocity_next_[k] + 0.5 * settings_.dt_s * c.acceleration_prev[k];
+  restored_acceleration_ = c.acceleration_prev;  // for a checkpoint before the next evaluation
   list_.restore(c.slots, c.skin_m, c.build_count, c.reference_position);
   history_ = c.history;
   damping_j_ = c.damping_j;

@@ -15,6 +15,7 @@
 
 #include <memory>
 
+#include "central_difference_bodies.hpp"
 #include "critical_time_step.hpp"
 #include "stepper.hpp"
 
@@ -73,16 +74,26 @@ class CentralDifference : public Stepper {
   void evaluate(bool startup);
   void kick_drift();
   double load_scale(double time_s) const;
+  // Whether the body loops run threaded: with the threaded force pass (ForcePassOptions::threaded) and
+  // at least kMinParallelBodies bodies.
+  bool threaded() const;
+  static constexpr std::size_t kMinParallelBodies = 4096;
 
   const Scene& scene_;
   CentralDifferenceSettings settings_;
-  BodyStateArray state_;                   // x_n and v_{n-1/2}
-  std::vector<double> velocity_next_;      // v_{n+1/2}
-  std::vector<double> acceleration_prev_;  // a_{n-1} (free bodies)
-  std::vector<double> dashpot_velocity_;   // scratch: dashpot velocities, then level-n speeds (monitors)
-  std::vector<double>
-      external_prev_;  // external generalized force at n-1 (loads; minus contact force on movers)
+  BodyStateArray state_;  // x_n and v_{n-1/2}
+  BodyDynamicsTable table_;
+  std::vector<double> velocity_next_;     // v_{n+1/2}
+  std::vector<double> dashpot_velocity_;  // extrapolated dashpot: v_{n+1/2} + dt a_n / 2 for the next step
+  // External generalized force at n-1 (loads; minus contact force on movers), 3 per special body of
+  // table_; external_now_ at n.
+  std::vector<double> external_prev_;
   std::vector<double> external_now_;
+  std::vector<BodyPassSums> body_parts_;  // per part of the body pass
+  double load_scale_ = 1.0;               // of the last evaluation
+  // a_n as restored from a checkpoint, until the next evaluation (checkpoint() otherwise recomputes a_n
+  // from the stored contact forces).
+  std::vector<double> restored_acceleration_;
   ContactList list_;
   std::vector<ContactHistory> history_;
   ForceWorkspace workspace_;

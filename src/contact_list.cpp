@@ -68,7 +68,7 @@ Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t pri
   return box;
 }
 
-bool ContactList::needs_rebuild(const Scene& scene, const StateView& state) const {
+bool ContactList::needs_rebuild(const Scene& scene, const StateView& state, bool threaded) const {
   if (reference_position_.size() != 3 * state.body_count) return true;
   if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size() ||
       arm_rotation_counts_ != disc_rotation_counts) {
@@ -83,14 +83,21 @@ bool ContactList::needs_rebuild(const Scene& scene, const StateView& state) cons
     }
   }
   const double limit = 0.5 * skin_m;
-  for (std::size_t i = 0; i < state.body_count; ++i) {
-    const double dx = state.position[3 * i] - reference_position_[3 * i];
-    const double dy = state.position[3 * i + 1] - reference_position_[3 * i + 1];
-    const double dth = state.position[3 * i + 2] - reference_position_[3 * i + 2];
-    const double moved = std::sqrt(dx * dx + dy * dy) + std::abs(dth) * rotation_arm_m_[i];
-    if (moved > limit) return true;
+  const double* x = state.position;
+  const double* ref = reference_position_.data();
+  const double* arm = rotation_arm_m_.data();
+  const auto n = static_cast<std::ptrdiff_t>(state.body_count);
+  int moved_any = 0;
+  // No early exit: between rebuilds every body is tested anyway, and the loop stays branch-free.
+#pragma omp parallel for schedule(static) reduction(| : moved_any) if (threaded)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double dx = x[3 * i] - ref[3 * i];
+    const double dy = x[3 * i + 1] - ref[3 * i + 1];
+    const double dth = x[3 * i + 2] - ref[3 * i + 2];
+    const double moved = std::sqrt(dx * dx + dy * dy) + std::abs(dth) * arm[i];
+    moved_any |= moved > limit ? 1 : 0;
   }
-  return false;
+  return moved_any != 0;
 }
 
 void ContactList::build(const Scene& scene, const StateView& state,

@@ -84,7 +84,8 @@ class ContactList {
   // Convenience: build and remap one history array.
   void build(const Scene& scene, const StateView& state, std::vector<ContactHistory>& history);
 
-  bool needs_rebuild(const Scene& scene, const StateView& state) const;
+  // threaded: test the bodies in OpenMP threads (the same answer).
+  bool needs_rebuild(const Scene& scene, const StateView& state, bool threaded = false) const;
 
   // For checkpoints: the positions of the last build, and an exact restore of slots, skin, build
   // count and those positions (the scratch grid and boxes are rebuilt on the next build).

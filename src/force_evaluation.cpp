@@ -376,6 +376,19 @@ inline void add_body_loads(const Scene& scene, const StateView& state, const For
                           torque * state.velocity[3 * i + 2];
 }
 
+// Bodies [begin, end) after their contact forces are final: the caller's hook, or gravity and loads.
+constexpr std::size_t kBodyChunk = 1024;
+void finish_bodies(const Scene& scene, const StateView& state, const ForceRequest& request, double* f,
+                   std::size_t begin, std::size_t end, std::size_t part, Accumulator& acc) {
+  const BodyForceHook& hook = request.body_hook;
+  if (hook.run) {
+    for (std::size_t b = begin; b < end; b += kBodyChunk)
+      hook.run(hook.context, f, b, std::min(end, b + kBodyChunk), part);
+    return;
+  }
+  for (std::size_t i = begin; i < end; ++i) add_body_loads(scene, state, request, f, i, acc);
+}
+
 // Body -> slot table of a list build: each body's slots in ascending order, entry 2 slot + role.
 void build_gather_table(const ContactList& list, std::size_t n, ForceWorkspace& ws) {
   const std::size_t n_slots = list.slots.size();
@@ -535,7 +548,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     out.shear_force = ctx.shear_force;
     out.phase = ctx.phase;
     evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
-    for (std::size_t i = 0; i < n; ++i) add_body_loads(scene, state, request, f, i, total);
+    finish_bodies(scene, state, request, f, 0, n, 0, total);
   } else if (!threaded) {
     if (place)
       place_range(scene, state, ws, 0, scene.primitives.size());
@@ -544,8 +557,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     r.generalized_force.assign(3 * n, 0.0);
     ctx.scatter_force = r.generalized_force.data();
     evaluate_slots(ctx, 0, n_slots, ws.scratch, total);
-    double* f = r.generalized_force.data();
-    for (std::size_t i = 0; i < n; ++i) add_body_loads(scene, state, request, f, i, total);
+    finish_bodies(scene, state, request, r.generalized_force.data(), 0, n, 0, total);
   } else {
     if (ws.gather_list != &list || ws.gather_build != list.build_count || ws.gather_slots != n_slots ||
         ws.gather_start.size() != n + 1)
@@ -597,28 +609,33 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
         evaluate_slots(ctx, bound[t], bound[t + 1], ws.thread_scratch[t], slot_parts[t]);
       }
 #pragma omp barrier
-      // Gather: body i sums its slots in ascending slot order, as the serial pass does.
-      for (std::size_t i = n * t / tn; i < n * (t + 1) / tn; ++i) {
-        double fx = 0.0, fy = 0.0, tz = 0.0;
-        for (std::uint32_t e = ws.gather_start[i]; e < ws.gather_start[i + 1]; ++e) {
-          const std::uint32_t entry = ws.gather_entry[e];
-          const std::uint32_t slot = entry >> 1;
-          if (!active[slot]) continue;
-          const SlotForce& sl = sf[slot];
-          if (entry & 1U) {
-            fx += sl.force_on_b.x;
-            fy += sl.force_on_b.y;
-            tz += sl.torque_b;
-          } else {
-            fx -= sl.force_on_b.x;
-            fy -= sl.force_on_b.y;
-            tz -= sl.torque_a;
+      // Gather: body i sums its slots in ascending slot order, as the serial pass does; then the loads
+      // (or the caller's hook) on each chunk while its forces are in cache.
+      const std::size_t body_end = n * (t + 1) / tn;
+      for (std::size_t chunk = n * t / tn; chunk < body_end; chunk += kBodyChunk) {
+        const std::size_t chunk_end = std::min(body_end, chunk + kBodyChunk);
+        for (std::size_t i = chunk; i < chunk_end; ++i) {
+          double fx = 0.0, fy = 0.0, tz = 0.0;
+          for (std::uint32_t e = ws.gather_start[i]; e < ws.gather_start[i + 1]; ++e) {
+            const std::uint32_t entry = ws.gather_entry[e];
+            const std::uint32_t slot = entry >> 1;
+            if (!active[slot]) continue;
+            const SlotForce& sl = sf[slot];
+            if (entry & 1U) {
+              fx += sl.force_on_b.x;
+              fy += sl.force_on_b.y;
+              tz += sl.torque_b;
+            } else {
+              fx -= sl.force_on_b.x;
+              fy -= sl.force_on_b.y;
+              tz -= sl.torque_a;
+            }
           }
+          f[3 * i] = fx;
+          f[3 * i + 1] = fy;
+          f[3 * i + 2] = tz;
         }
-        f[3 * i] = fx;
-        f[3 * i + 1] = fy;
-        f[3 * i + 2] = tz;
-        add_body_loads(scene, state, request, f, i, body_parts[t]);
+        finish_bodies(scene, state, request, f, chunk, chunk_end, t, body_parts[t]);
       }
     }
     for (std::size_t t = 0; t < tn; ++t) merge_into(total, slot_parts[t]);

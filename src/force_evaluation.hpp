@@ -22,6 +22,19 @@ namespace dem2d {
 
 enum class ShearForm { increment, rate };
 
+// A caller's per-body work on the finished contact forces, run inside the pass (central difference: the
+// kick and the ledger's body terms, central_difference_bodies.hpp). With a hook the pass adds no gravity
+// and no loads (generalized_force holds contact forces only, external_power_w stays 0): the hook adds
+// them. It is called on consecutive chunks of bodies, each body exactly once: serially with part 0, in
+// the threaded pass by each thread on its own static range right after that range's gather, with part =
+// the thread's index (< omp_get_max_threads()). Per-part sums are then deterministic for a fixed thread
+// count.
+struct BodyForceHook {
+  void (*run)(void* context, const double* contact_force, std::size_t begin, std::size_t end,
+              std::size_t part) = nullptr;
+  void* context = nullptr;
+};
+
 struct ForceRequest {
   ShearForm form = ShearForm::increment;
   double dt_s = 0.0;                             // increment form: the step
@@ -49,6 +62,7 @@ struct ForceRequest {
   // an evaluation there), and projected_shear_m / projection_released_j say what changed. Only on the
   // plain-disc lanes (shear_projection_in_pass()); other passes refuse it.
   bool project_shear = false;
+  BodyForceHook body_hook;  // run null: the pass adds gravity and loads itself
 };
 
 // Where a slot stands in the Coulomb law: apart (overlap <= 0), sticking (|F_s| below the cap) or

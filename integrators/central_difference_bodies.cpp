@@ -1,0 +1,165 @@
+#include "central_difference_bodies.hpp"
+
+#include <algorithm>
+
+namespace dem2d {
+
+BodyDynamicsTable::BodyDynamicsTable(const Scene& scene) {
+  const std::size_t n = scene.bodies.size();
+  dynamics.resize(n);
+  kind.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Body& b = scene.bodies[i];
+    BodyDynamics& d = dynamics[i];
+    d.mass_kg = b.mass_kg;
+    d.inertia_kg_m2 = b.inertia_kg_m2;
+    d.inv_mass = 1.0 / b.mass_kg;
+    d.inv_inertia = b.inertia_kg_m2 > 0.0 ? 1.0 / b.inertia_kg_m2 : 0.0;
+    const bool loaded =
+        b.external_force_n.x != 0.0 || b.external_force_n.y != 0.0 || b.external_torque_n_m != 0.0;
+    kind[i] = b.fixed ? BodyKind::fixed : loaded ? BodyKind::loaded : BodyKind::free;
+    if (kind[i] != BodyKind::free) special.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+std::size_t BodyDynamicsTable::special_index(std::size_t i) const {
+  const auto it = std::lower_bound(special.begin(), special.end(), i);
+  return it != special.end() && *it == i ? static_cast<std::size_t>(it - special.begin()) : special.size();
+}
+
+BodyForce total_body_force(const Scene& scene, const BodyDynamicsTable& table, const double* f, std::size_t i,
+                           double load_scale) {
+  const double m = table.dynamics[i].mass_kg;
+  const Vec2 g = scene.gravity_m_s2;
+  if (table.kind[i] == BodyKind::free) return {f[3 * i] + m * g.x, f[3 * i + 1] + m * g.y, f[3 * i + 2]};
+  const Body& b = scene.bodies[i];
+  const Vec2 load = load_scale * b.external_force_n;
+  return {f[3 * i] + (m * g.x + load.x), f[3 * i + 1] + (m * g.y + load.y),
+          f[3 * i + 2] + load_scale * b.external_torque_n_m};
+}
+
+void BodyPassSums::add(const BodyPassSums& p) {
+  kinetic_j += p.kinetic_j;
+  potential_j += p.potential_j;
+  work_j += p.work_j;
+  monitors.sum_f += p.monitors.sum_f;
+  monitors.sum_v += p.monitors.sum_v;
+  monitors.max_f = std::max(monitors.max_f, p.monitors.max_f);
+  monitors.max_v = std::max(monitors.max_v, p.monitors.max_v);
+  monitors.n_free += p.monitors.n_free;
+}
+
+namespace {
+
+// Everything the update of one free body reads, copied into locals (restrict: the outputs alias none of
+// the inputs, so nothing is reloaded after a store).
+struct FreeBodyPass {
+  const double* __restrict x;
+  const double* __restrict v;
+  double* __restrict vn;
+  double* __restrict dashpot;
+  double kick, half_dt;
+  Vec2 g;
+};
+
+// A free body (with or without load) under total force F: the kick, the next dashpot velocity and its
+// ledger terms.
+template <bool kStartup, bool kDashpot>
+inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F, std::size_t i,
+                      BodyPassSums& s) {
+  const double* v = p.v + 3 * i;
+  double* vn = p.vn + 3 * i;
+  const double vn0 = v[0] + p.kick * F.fx * d.inv_mass;
+  const double vn1 = v[1] + p.kick * F.fy * d.inv_mass;
+  const double vn2 = v[2] + p.kick * F.tz * d.inv_inertia;
+  vn[0] = vn0;
+  vn[1] = vn1;
+  vn[2] = vn2;
+  if constexpr (kDashpot) {
+    p.dashpot[3 * i] = vn0 + p.half_dt * (F.fx * d.inv_mass);
+    p.dashpot[3 * i + 1] = vn1 + p.half_dt * (F.fy * d.inv_mass);
+    p.dashpot[3 * i + 2] = vn2 + p.half_dt * (F.tz * d.inv_inertia);
+  }
+  // E_k(n) = m v_{n-1/2} . v_{n+1/2} / 2; at the start v_{-1/2} = v_0 - (v_{1/2} - v_0).
+  const double vx_prev = kStartup ? 2.0 * v[0] - vn0 : v[0];
+  const double vy_prev = kStartup ? 2.0 * v[1] - vn1 : v[1];
+  const double w_prev = kStartup ? 2.0 * v[2] - vn2 : v[2];
+  s.kinetic_j += 0.5 * d.mass_kg * (vx_prev * vn0 + vy_prev * vn1) + 0.5 * d.inertia_kg_m2 * w_prev * vn2;
+  s.potential_j -= d.mass_kg * dot(p.g, Vec2{p.x[3 * i], p.x[3 * i + 1]});
+  // Monitors at level n.
+  const double sx = kStartup ? v[0] : 0.5 * (v[0] + vn0);
+  const double sy = kStartup ? v[1] : 0.5 * (v[1] + vn1);
+  s.monitors.add(F.fx, F.fy, sx, sy);
+}
+
+template <bool kStartup, bool kDashpot>
+void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t begin, std::size_t end,
+            BodyPassSums& sums) {
+  const BodyDynamicsTable& table = *in.table;
+  const double dt = in.dt_s;
+  FreeBodyPass p{in.x,
+                 in.v,
+                 in.velocity_next,
+                 in.dashpot_next,
+                 kStartup ? 0.5 * dt : dt,
+                 0.5 * dt,
+                 in.scene->gravity_m_s2};
+  const double gx = p.g.x, gy = p.g.y;
+  const BodyDynamics* __restrict dyn = table.dynamics.data();
+  const BodyKind* __restrict kind = table.kind.data();
+  BodyPassSums s = sums;  // in registers through the loop
+  bool any_special = false;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (kind[i] != BodyKind::free) {
+      any_special = true;
+      continue;
+    }
+    const BodyDynamics d = dyn[i];
+    free_body<kStartup, kDashpot>(
+        p, d, BodyForce{f[3 * i] + d.mass_kg * gx, f[3 * i + 1] + d.mass_kg * gy, f[3 * i + 2]}, i, s);
+  }
+  if (any_special) {
+    // Loaded and fixed bodies, in body order: their external forces and work (trapezoid over
+    // x_{n-1} -> x_n = dt v_{n-1/2}).
+    const auto first = std::lower_bound(table.special.begin(), table.special.end(), begin);
+    for (auto it = first; it != table.special.end() && *it < end; ++it) {
+      const std::size_t i = *it;
+      const std::size_t j = static_cast<std::size_t>(it - table.special.begin());
+      const double* v = in.v + 3 * i;
+      double* e = in.external_now + 3 * j;
+      if (kind[i] == BodyKind::fixed) {
+        // The driver of a prescribed motion supplies minus the contact force on it.
+        e[0] = -f[3 * i];
+        e[1] = -f[3 * i + 1];
+        e[2] = -f[3 * i + 2];
+        for (int c = 0; c < 3; ++c) in.velocity_next[3 * i + c] = v[c];
+        if constexpr (kDashpot)
+          for (int c = 0; c < 3; ++c) in.dashpot_next[3 * i + c] = v[c];
+      } else {
+        const Body& b = in.scene->bodies[i];
+        e[0] = in.load_scale * b.external_force_n.x;
+        e[1] = in.load_scale * b.external_force_n.y;
+        e[2] = in.load_scale * b.external_torque_n_m;
+        free_body<kStartup, kDashpot>(p, dyn[i], total_body_force(*in.scene, table, f, i, in.load_scale), i,
+                                      s);
+      }
+      if constexpr (!kStartup)
+        for (int c = 0; c < 3; ++c) s.work_j += 0.5 * (in.external_prev[3 * j + c] + e[c]) * v[c] * dt;
+    }
+  }
+  sums = s;
+}
+
+}  // namespace
+
+void central_difference_bodies(void* input, const double* f, std::size_t begin, std::size_t end,
+                               std::size_t part) {
+  const BodyPassInput& in = *static_cast<const BodyPassInput*>(input);
+  BodyPassSums& s = in.parts[part];
+  if (in.startup)
+    in.dashpot_next ? bodies<true, true>(in, f, begin, end, s) : bodies<true, false>(in, f, begin, end, s);
+  else
+    in.dashpot_next ? bodies<false, true>(in, f, begin, end, s) : bodies<false, false>(in, f, begin, end, s);
+}
+
+}  // namespace dem2d

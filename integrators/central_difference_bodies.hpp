@@ -1,0 +1,79 @@
+// The per-body half of a central-difference step (central_difference.hpp), run by the force pass on each
+// chunk of bodies as soon as their contact forces are final (ForceRequest::body_hook): gravity and loads,
+// the kick v_{n+1/2} = v_{n-1/2} + kick F_n / m (kick = dt, or dt / 2 at the start), the extrapolated
+// dashpot velocity of the next step v_{n+1/2} + dt a_n / 2, and the body terms of the ledger row: the
+// product kinetic energy m v_{n-1/2} . v_{n+1/2} / 2, the potential energy -m g . x_n, the trapezoidal
+// external work and the monitors (energy_ledger.hpp).
+//
+// Every expression is the one the stepper's serial body loop had, so states are bit-identical to it; the
+// sums are kept per part (thread) and added in part order (serially: in body order, as before). What
+// changed is the memory each body costs per step: the mass properties come from a compact table instead
+// of the 128-byte Body, gravity and loads are added here instead of in a pass of their own, the
+// acceleration is not stored (checkpoints recompute it from the stored contact force), and the external
+// forces are kept only for the bodies that have any (fixed bodies and bodies with a load).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "energy_ledger.hpp"
+#include "scene.hpp"
+
+namespace dem2d {
+
+// What a body's update reads besides its state: mass properties and which update applies.
+struct BodyDynamics {
+  double mass_kg = 0.0;
+  double inertia_kg_m2 = 0.0;
+  double inv_mass = 0.0;     // 1 / mass
+  double inv_inertia = 0.0;  // 1 / inertia, 0 without rotational inertia
+};
+enum class BodyKind : std::uint8_t { free, loaded, fixed };
+
+// The scene's bodies in that form; special: the bodies that are not free-without-load, ascending.
+struct BodyDynamicsTable {
+  std::vector<BodyDynamics> dynamics;
+  std::vector<BodyKind> kind;
+  std::vector<std::uint32_t> special;
+  explicit BodyDynamicsTable(const Scene& scene);
+  // Position of body i in special, or special.size() when it is not there.
+  std::size_t special_index(std::size_t i) const;
+};
+
+// Total generalized force on free body i, F = F_contact + (m g + s L) (force_evaluation.cpp,
+// add_body_loads: the same operations), for load scale s.
+struct BodyForce {
+  double fx, fy, tz;
+};
+BodyForce total_body_force(const Scene& scene, const BodyDynamicsTable& table, const double* contact_force,
+                           std::size_t i, double load_scale);
+
+// One part's sums, added in part order.
+struct BodyPassSums {
+  double kinetic_j = 0.0;
+  double potential_j = 0.0;
+  double work_j = 0.0;
+  MonitorSums monitors;
+  void add(const BodyPassSums& part);
+};
+
+struct BodyPassInput {
+  const Scene* scene = nullptr;
+  const BodyDynamicsTable* table = nullptr;
+  const double* x = nullptr;        // x_n, 3N
+  const double* v = nullptr;        // v_{n-1/2} (at the start: v_0), 3N
+  double* velocity_next = nullptr;  // out: v_{n+1/2}, 3N
+  double* dashpot_next = nullptr;   // out: v_{n+1/2} + dt a_n / 2, 3N; null: not wanted (lagged dashpot)
+  const double* external_prev = nullptr;  // per special body, 3: external generalized force at n-1
+  double* external_now = nullptr;         // out: per special body, 3: at n
+  double dt_s = 0.0;
+  double load_scale = 1.0;
+  bool startup = false;
+  BodyPassSums* parts = nullptr;  // one per part
+};
+
+// ForceRequest::body_hook's function, context a BodyPassInput.
+void central_difference_bodies(void* input, const double* contact_force, std::size_t begin, std::size_t end,
+                               std::size_t part);
+
+}  // namespace dem2d
