@@ -59,16 +59,10 @@ bool CentralDifference::threaded() const {
 void CentralDifference::evaluate(bool startup) {
   const StateView view = state_.view();
   if (list_.needs_rebuild(scene_, view, threaded())) {
-    // Remap the committed history into the spare buffer (the next evaluation overwrites it anyway)
-    // rather than into a fresh array: one history array less at the peak.
+    // The committed history is remapped in place: one history array at the peak, not two.
     std::vector<std::int64_t> previous_index;
     list_.build(scene_, view, previous_index);
-    std::vector<ContactHistory>& remapped = result_.new_history;
-    remapped.resize(previous_index.size());
-    for (std::size_t k = 0; k < previous_index.size(); ++k)
-      remapped[k] =
-          previous_index[k] >= 0 ? history_[static_cast<std::size_t>(previous_index[k])] : ContactHistory{};
-    history_.swap(remapped);
+    remap_slots_in_place(history_, previous_index, ContactHistory{});
   }
   const double dt = settings_.dt_s;
   const double time = static_cast<double>(step_) * dt;
@@ -76,6 +70,7 @@ void CentralDifference::evaluate(bool startup) {
   req.form = ShearForm::increment;
   req.dt_s = startup ? 0.0 : dt;
   req.history = history_.empty() ? nullptr : history_.data();
+  req.history_in_place = history_.empty() ? nullptr : history_.data();  // committed by the pass
   req.load_scale = load_scale(time);
   req.record_normal_force = false;  // not used here: no per-slot force array
   // The extrapolated dashpot velocity v_{n-1/2} + dt a_{n-1} / 2 was written by the last step's body pass.
@@ -104,7 +99,6 @@ void CentralDifference::evaluate(bool startup) {
   evaluate_forces(scene_, view, list_, req, workspace_, result_);
   ++evaluations_;
   restored_acceleration_.clear();
-  history_.swap(result_.new_history);
   load_scale_ = req.load_scale;
 
   damping_j_ += result_.damping_increment_j;

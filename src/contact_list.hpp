@@ -126,6 +126,25 @@ void remap_slots(std::vector<T>& values, const std::vector<std::int64_t>& previo
   values.swap(out);
 }
 
+// The same remap without a second array. previous_index ascends wherever it is >= 0 (a merge of sorted
+// keys), so the slots whose source lies at or after them can be moved in ascending order and the others
+// in descending order, and no move overwrites a value still to be read; new slots get fill last.
+template <typename T>
+void remap_slots_in_place(std::vector<T>& values, const std::vector<std::int64_t>& previous_index,
+                          const T& fill) {
+  const std::size_t n = previous_index.size();
+  if (values.size() < n) values.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    if (previous_index[k] >= static_cast<std::int64_t>(k))
+      values[k] = values[static_cast<std::size_t>(previous_index[k])];
+  for (std::size_t k = n; k-- > 0;)
+    if (previous_index[k] >= 0 && previous_index[k] < static_cast<std::int64_t>(k))
+      values[k] = values[static_cast<std::size_t>(previous_index[k])];
+  for (std::size_t k = 0; k < n; ++k)
+    if (previous_index[k] < 0) values[k] = fill;
+  values.resize(n);
+}
+
 // Default skin: a tenth of the smallest characteristic radius of the free bodies' primitives.
 double default_skin(const Scene& scene);
 

@@ -251,9 +251,9 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   const std::vector<ContactSlot>& slots = list.slots;
   const ContactHistory* history = request.history;
   double* __restrict f = out.force;
-  SlotForce* __restrict slot_force = out.slot_force;
-  std::uint8_t* __restrict slot_active = out.slot_active;
-  ContactHistory* __restrict new_history = kRate ? nullptr : result.new_history.data();
+  const BoundaryScatter boundary = kStore ? *out.boundary : BoundaryScatter{};
+  std::size_t boundary_pos = kStore ? first_boundary_at(boundary, out.begin) : 0;
+  ContactHistory* new_history = kRate ? nullptr : out.new_history;  // may be history itself
   double* __restrict shear_rate = kRate ? result.shear_rate_m_s.data() : nullptr;
   const double* shear_state = request.shear_displacement_m;  // rate form: u_s per slot
   double* normal_force_out = out.normal_force;
@@ -332,7 +332,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       // trapezoid). disc_slots() also skips pairs beyond reach * (1 + 5e-10) before the square root as
       // apart; their overlap is negative here, so the outcome is the same.
       if (!(ov > 0.0)) {
-        if constexpr (kStore) slot_active[k] = 0;
+        if constexpr (kStore) owner_apart(boundary, boundary_pos, k);
         if constexpr (kRecord) {
           if (normal_force_out) normal_force_out[k] = 0.0;
           if (shear_force_out) {
@@ -360,9 +360,9 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       }
       const std::uint32_t a = L.a[j];
       const std::uint32_t b = L.b[j];
-      if constexpr (kStore) {
-        slot_force[k] = SlotForce{{L.fbx[j], L.fby[j]}, L.ta[j], wall ? 0.0 : L.tb[j]};
-        slot_active[k] = 1;
+      if constexpr (kStore) {  // owner mode (owner_partition.hpp)
+        owner_scatter(f, boundary, boundary_pos, k, a, b, wall,
+                      SlotForce{{L.fbx[j], L.fby[j]}, L.ta[j], wall ? 0.0 : L.tb[j]});
       } else {
         f[3 * a] -= L.fbx[j];
         f[3 * a + 1] -= L.fby[j];
@@ -434,7 +434,7 @@ bool disc_lanes_supported() {
 void evaluate_disc_slots_in_lanes(const Scene& scene, const StateView& state, const ContactList& list,
                                   const ForceRequest& request, const double* radius_m,
                                   const DiscPassOutput& out, ForceResult& result, ForceAccumulator& acc) {
-  const bool store = out.force == nullptr;
+  const bool store = out.boundary != nullptr;
   const bool rate = request.form == ShearForm::rate;
   const bool record = out.normal_force != nullptr || out.shear_force != nullptr;
   // One instantiation per combination, so the passes carry no test of these per slot.

@@ -21,15 +21,15 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
   double* normal_force_out = out.normal_force;
   double* shear_force_out = out.shear_force;
   ContactPhase* phase_out = out.phase;
-  SlotForce* __restrict slot_force = out.slot_force;
-  std::uint8_t* __restrict slot_active = out.slot_active;
+  const BoundaryScatter boundary = kStore ? *out.boundary : BoundaryScatter{};
+  std::size_t boundary_pos = kStore ? first_boundary_at(boundary, out.begin) : 0;
   const double dt = request.dt_s;
   const ContactHistory* history = request.history;
   const double* dv = request.dashpot_velocity;
   const double* x = state.position;
   const double* v = state.velocity;
   double* __restrict f = out.force;
-  ContactHistory* __restrict new_history = kIncrement ? result.new_history.data() : nullptr;
+  ContactHistory* new_history = kIncrement ? out.new_history : nullptr;  // may be history itself
   double* __restrict shear_rate = kIncrement ? nullptr : result.shear_rate_m_s.data();
   const double* shear_state = request.shear_displacement_m;  // rate form: u_s per slot
   const std::array<Wall, 4> walls = scene.domain.walls();
@@ -56,7 +56,6 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
       shear_force_out[k] = 0.0;
       phase_out[k] = ContactPhase::apart;
     }
-    if constexpr (kStore) slot_active[k] = 0;
     if constexpr (kIncrement)
       new_history[k] = ContactHistory{};
     else
@@ -91,6 +90,7 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
       const double gap2 = dot(gap, gap);
       if (gap2 > reach * reach * (1.0 + 1e-9) && (!had || !kIncrement)) {  // apart, nothing to finish
         write_apart(k);
+        if constexpr (kStore) owner_apart(boundary, boundary_pos, k);
         continue;
       }
       const double distance = std::sqrt(gap2);
@@ -99,7 +99,10 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
       point = xa + normal * (ra_m - 0.5 * overlap_m);
     }
     write_apart(k);  // every output of the slot is written (no zero fill of whole arrays)
-    if (!(overlap_m > 0.0) && !(kIncrement && had)) continue;
+    if (!(overlap_m > 0.0)) {
+      if constexpr (kStore) owner_apart(boundary, boundary_pos, k);
+      if (!(kIncrement && had)) continue;
+    }
 
     // Kinematics at the contact point.
     const Vec2 t_ab = perp(normal);
@@ -174,9 +177,8 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
     }
 
     const Vec2 force_on_b = fn_total * normal + ft_total * t_ab;
-    if constexpr (kStore) {  // gathered per body in slot order afterwards (force_evaluation.cpp)
-      slot_force[k] = slot_force_of(wall, arm_a, arm_b, force_on_b);
-      slot_active[k] = 1;
+    if constexpr (kStore) {  // owner mode (owner_partition.hpp)
+      owner_scatter(f, boundary, boundary_pos, k, a, b, wall, slot_force_of(wall, arm_a, arm_b, force_on_b));
     } else {
       add_contact_force(f, a, b, wall, arm_a, arm_b, force_on_b);
     }
@@ -251,7 +253,7 @@ void evaluate_disc_slots(const Scene& scene, const StateView& state, const Conta
                          const ForceRequest& request, const double* radius_m, const DiscPassOutput& out,
                          ForceResult& result, ForceAccumulator& acc) {
   const bool increment = request.form == ShearForm::increment;
-  const bool store = out.force == nullptr;
+  const bool store = out.boundary != nullptr;
   const bool record = out.normal_force != nullptr || out.shear_force != nullptr;
   if (force_pass_options().disc_lanes && disc_lanes_supported()) {  // the same pass in lanes, same bits
     evaluate_disc_slots_in_lanes(scene, state, list, request, radius_m, out, result, acc);

@@ -15,19 +15,22 @@
 
 namespace dem2d {
 
-// Where one call writes: slots [begin, end) (whole groups; every disc slot is its own group). With
-// force set (3N, zeroed by the caller) the contact forces are added into it (serial); with force null
-// they are stored per slot into slot_force / slot_active for the threaded gather. normal_force (per
-// slot) is written when not null, and so are shear_force and phase.
+// Where one call writes: slots [begin, end) (whole groups; every disc slot is its own group). The contact
+// forces are added into force (3N, zeroed by the caller): all of them (serial, boundary null), or in
+// owner mode (the threaded pass, owner_partition.hpp) those on bodies that are not gathered, while the
+// boundary slots' forces are stored for the gather. normal_force (per slot) is written when not null, and
+// so are shear_force and phase.
 struct DiscPassOutput {
   std::size_t begin = 0;
   std::size_t end = 0;
   double* force = nullptr;
-  SlotForce* slot_force = nullptr;
-  std::uint8_t* slot_active = nullptr;
+  const BoundaryScatter* boundary = nullptr;
   double* normal_force = nullptr;
   double* shear_force = nullptr;  // with phase; both null: not recorded
   ContactPhase* phase = nullptr;
+  // Increment form: where the new history goes (ForceResult::new_history, or the committed history
+  // itself: ForceRequest::history_in_place; so no restrict on it).
+  ContactHistory* new_history = nullptr;
 };
 
 // The contact coefficients of a plain-disc scene's pass, as slot_coefficients() gives them (pairs share
@@ -42,7 +45,7 @@ struct DiscPassCoefficients {
 };
 DiscPassCoefficients disc_pass_coefficients(const Material& material);
 
-// Evaluates the slots of out's range and adds the ledger terms into acc; writes result.new_history
+// Evaluates the slots of out's range and adds the ledger terms into acc; writes out.new_history
 // (increment form) or result.shear_rate_m_s (rate form), both sized by the caller. radius_m: per body.
 void evaluate_disc_slots(const Scene& scene, const StateView& state, const ContactList& list,
                          const ForceRequest& request, const double* radius_m, const DiscPassOutput& out,

@@ -486,7 +486,10 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     r.shear_force_n.clear();
     r.phase.clear();
   }
-  if (request.form == ShearForm::increment) r.new_history.resize(n_slots);
+  if (request.history_in_place &&
+      (request.form != ShearForm::increment || request.history != request.history_in_place))
+    throw std::logic_error(
+        "evaluate_forces: history_in_place needs the increment form and history set to it");
   if (request.form == ShearForm::rate) r.shear_rate_m_s.resize(n_slots);
   if (request.project_shear) r.projected_shear_m.resize(n_slots);
   r.contacts.clear();
@@ -509,6 +512,18 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   } else if (!disc_kernel) {
     ws.circle_centre_m.resize(scene.primitives.size());
   }
+  // In place only on the disc kernels, which read each slot's history before they write it; the generic
+  // pass writes into new_history, copied over the committed history at the end.
+  const bool in_place = request.history_in_place != nullptr && disc_kernel;
+  if (request.form == ShearForm::increment) {
+    if (in_place)
+      r.new_history.clear();
+    else
+      r.new_history.resize(n_slots);
+  }
+  ContactHistory* const new_history = request.form != ShearForm::increment ? nullptr
+                                      : in_place                           ? request.history_in_place
+                                                                           : r.new_history.data();
   PassContext ctx;
   ctx.scene = &scene;
   ctx.state = &state;
@@ -547,6 +562,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     out.normal_force = ctx.normal_force;
     out.shear_force = ctx.shear_force;
     out.phase = ctx.phase;
+    out.new_history = new_history;
     evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
     finish_bodies(scene, state, request, f, 0, n, 0, total);
   } else if (!threaded) {
@@ -558,6 +574,40 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     ctx.scatter_force = r.generalized_force.data();
     evaluate_slots(ctx, 0, n_slots, ws.scratch, total);
     finish_bodies(scene, state, request, r.generalized_force.data(), 0, n, 0, total);
+  } else if (disc_kernel) {
+    // Plain discs, threaded: each thread owns a body range and the slots of its bodies A, adds forces
+    // straight into its own bodies and stores only the boundary slots (owner_partition.hpp).
+    const auto tn = static_cast<std::size_t>(threads);
+    OwnerPartition& part = ws.owner;
+    if (!part.valid_for(list, n, tn)) build_owner_partition(list, n, tn, part);
+    r.generalized_force.resize(3 * n);
+    ws.thread_slot_parts.assign(tn, Accumulator{});
+    ws.thread_body_parts.assign(tn, Accumulator{});
+    Accumulator* slot_parts = ws.thread_slot_parts.data();
+    Accumulator* body_parts = ws.thread_body_parts.data();
+    double* f = r.generalized_force.data();
+    const BoundaryScatter boundary = part.scatter();
+#pragma omp parallel num_threads(threads)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t body_begin = part.body_bound[t], body_end = part.body_bound[t + 1];
+      std::fill(f + 3 * body_begin, f + 3 * body_end, 0.0);
+      DiscPassOutput out;
+      out.begin = part.slot_bound[t];
+      out.end = part.slot_bound[t + 1];
+      out.force = f;
+      out.boundary = &boundary;
+      out.normal_force = ctx.normal_force;
+      out.shear_force = ctx.shear_force;
+      out.phase = ctx.phase;
+      out.new_history = new_history;
+      evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
+#pragma omp barrier
+      gather_boundary_bodies(part, t, f);
+      finish_bodies(scene, state, request, f, body_begin, body_end, t, body_parts[t]);
+    }
+    for (std::size_t t = 0; t < tn; ++t) merge_into(total, slot_parts[t]);
+    for (std::size_t t = 0; t < tn; ++t) total.external_power_w += body_parts[t].external_power_w;
   } else {
     if (ws.gather_list != &list || ws.gather_build != list.build_count || ws.gather_slots != n_slots ||
         ws.gather_start.size() != n + 1)
@@ -592,22 +642,10 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       if (place)
         place_range(scene, state, ws, n_prim * t / tn, n_prim * (t + 1) / tn);
-      else if (!disc_kernel)
+      else
         place_centres(scene, state, ws, n_prim * t / tn, n_prim * (t + 1) / tn);
 #pragma omp barrier
-      if (disc_kernel) {
-        DiscPassOutput out;
-        out.begin = bound[t];
-        out.end = bound[t + 1];
-        out.slot_force = ctx.slot_force;
-        out.slot_active = ctx.slot_active;
-        out.normal_force = ctx.normal_force;
-        out.shear_force = ctx.shear_force;
-        out.phase = ctx.phase;
-        evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
-      } else {
-        evaluate_slots(ctx, bound[t], bound[t + 1], ws.thread_scratch[t], slot_parts[t]);
-      }
+      evaluate_slots(ctx, bound[t], bound[t + 1], ws.thread_scratch[t], slot_parts[t]);
 #pragma omp barrier
       // Gather: body i sums its slots in ascending slot order, as the serial pass does; then the loads
       // (or the caller's hook) on each chunk while its forces are in cache.
@@ -642,6 +680,8 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     for (std::size_t t = 0; t < tn; ++t) total.external_power_w += body_parts[t].external_power_w;
   }
 
+  if (request.history_in_place && !in_place)
+    std::copy(r.new_history.begin(), r.new_history.end(), request.history_in_place);
   r.spring_energy_j = total.spring_energy_j;
   r.damping_increment_j = total.damping_increment_j;
   r.slip_increment_j = total.slip_increment_j;

@@ -15,6 +15,7 @@
 #include "contact_law.hpp"
 #include "contact_list.hpp"
 #include "narrow_phase.hpp"
+#include "owner_partition.hpp"
 #include "scene.hpp"
 #include "state_layout.hpp"
 
@@ -63,6 +64,11 @@ struct ForceRequest {
   // plain-disc lanes (shear_projection_in_pass()); other passes refuse it.
   bool project_shear = false;
   BodyForceHook body_hook;  // run null: the pass adds gravity and loads itself
+  // Increment form: write the new history over the committed one (set history to the same array), each
+  // slot after it was read, instead of into ForceResult::new_history (left empty). Central difference
+  // commits every evaluation anyway; in place, it needs one history array instead of two and the pass
+  // writes into the cache lines it has just read.
+  ContactHistory* history_in_place = nullptr;
 };
 
 // Where a slot stands in the Coulomb law: apart (overlap <= 0), sticking (|F_s| below the cap) or
@@ -105,13 +111,6 @@ struct ForceResult {
   std::size_t active_contacts = 0;
   double max_overlap_ratio = 0.0;  // overlap / smaller characteristic radius
   std::uint32_t max_overlap_body = 0;
-};
-
-// Per-slot contact force of the threaded pass, gathered per body afterwards (force_evaluation.cpp).
-struct SlotForce {
-  Vec2 force_on_b;        // N per m
-  double torque_a = 0.0;  // cross(ra, force_on_b), subtracted from A
-  double torque_b = 0.0;  // cross(rb, force_on_b), added to B
 };
 
 // A contact's force on B, minus it on A, with the torques of the contact point's arms from each
@@ -167,6 +166,7 @@ struct ForceWorkspace {
   const ContactList* gather_list = nullptr;
   std::uint64_t gather_build = 0;
   std::size_t gather_slots = 0;
+  OwnerPartition owner;                             // the threaded plain-disc pass (owner_partition.hpp)
   std::vector<std::size_t> thread_bound;            // threads + 1 slot ranges (group heads)
   std::vector<ForceAccumulator> thread_slot_parts;  // per thread
   std::vector<ForceAccumulator> thread_body_parts;  // per thread
