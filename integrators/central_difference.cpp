@@ -42,7 +42,7 @@ CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& i
     state_.velocity()[3 * i + 1] = b.prescribed_velocity_m_s.y;
     state_.velocity()[3 * i + 2] = b.prescribed_omega_rad_s;
   }
-  evaluate(true);
+  evaluate(true, list_.needs_rebuild(scene_, state_.view()));
   total0_j_ = row_.total_j();
   row_.energy_error_j = 0.0;
 }
@@ -56,9 +56,9 @@ bool CentralDifference::threaded() const {
          state_.body_count >= kMinParallelBodies;
 }
 
-void CentralDifference::evaluate(bool startup) {
+void CentralDifference::evaluate(bool startup, bool rebuild) {
   const StateView view = state_.view();
-  if (list_.needs_rebuild(scene_, view, threaded())) {
+  if (rebuild) {
     // The committed history is remapped in place: one history array at the peak, not two.
     std::vector<std::int64_t> previous_index;
     list_.build(scene_, view, previous_index);
@@ -124,26 +124,30 @@ void CentralDifference::evaluate(bool startup) {
   check_row(row_, scene_);
 }
 
-void CentralDifference::kick_drift() {
+bool CentralDifference::kick_drift() {
   const std::size_t n = state_.body_count;
   double* x = state_.position();
   double* v = state_.velocity();
   const double* vn = velocity_next_.data();
   const double dt = settings_.dt_s;
-  const std::ptrdiff_t m = static_cast<std::ptrdiff_t>(3 * n);
-#pragma omp parallel for schedule(static) if (threaded())
-  for (std::ptrdiff_t k = 0; k < m; ++k) {
-    v[k] = vn[k];
-    x[k] += dt * v[k];
+  const bool ready = list_.rebuild_test_ready(scene_, n);
+  const auto bodies = static_cast<std::ptrdiff_t>(n);
+  int moved = 0;
+  // The drift and the rebuild test in one pass over the bodies.
+#pragma omp parallel for schedule(static) reduction(| : moved) if (threaded())
+  for (std::ptrdiff_t i = 0; i < bodies; ++i) {
+    for (std::ptrdiff_t k = 3 * i; k < 3 * i + 3; ++k) {
+      v[k] = vn[k];
+      x[k] += dt * v[k];
+    }
+    if (ready) moved |= list_.moved_beyond_half_skin(x, static_cast<std::size_t>(i)) ? 1 : 0;
   }
   ++step_;
+  return !ready || moved != 0;
 }
 
 void CentralDifference::advance_to(std::uint64_t target) {
-  while (step_ < target) {
-    kick_drift();
-    evaluate(false);
-  }
+  while (step_ < target) evaluate(false, kick_drift());
 }
 
 BodyStateArray CentralDifference::synchronized_state() const {

@@ -71,8 +71,10 @@ class CentralDifference : public Stepper {
   void restore(const CentralDifferenceCheckpoint& c);
 
  private:
-  void evaluate(bool startup);
-  void kick_drift();
+  // Evaluates at the current state (rebuilding the contact list first when asked) and kicks.
+  void evaluate(bool startup, bool rebuild);
+  // x_{n+1} = x_n + dt v_{n+1/2}; returns whether the contact list must be rebuilt there.
+  bool kick_drift();
   double load_scale(double time_s) const;
   // Whether the body loops run threaded: with the threaded force pass (ForcePassOptions::threaded) and
   // at least kMinParallelBodies bodies.

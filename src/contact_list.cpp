@@ -68,8 +68,8 @@ Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t pri
   return box;
 }
 
-bool ContactList::needs_rebuild(const Scene& scene, const StateView& state, bool threaded) const {
-  if (reference_position_.size() != 3 * state.body_count) return true;
+bool ContactList::rebuild_test_ready(const Scene& scene, std::size_t body_count) const {
+  if (reference_position_.size() != 3 * body_count) return false;
   if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size() ||
       arm_rotation_counts_ != disc_rotation_counts) {
     arm_scene_ = &scene;
@@ -82,21 +82,17 @@ bool ContactList::needs_rebuild(const Scene& scene, const StateView& state, bool
       rotation_arm_m_[i] = centred_circle && !disc_rotation_counts ? 0.0 : b.bounding_radius_m;
     }
   }
-  const double limit = 0.5 * skin_m;
-  const double* x = state.position;
-  const double* ref = reference_position_.data();
-  const double* arm = rotation_arm_m_.data();
+  return true;
+}
+
+bool ContactList::needs_rebuild(const Scene& scene, const StateView& state, bool threaded) const {
+  if (!rebuild_test_ready(scene, state.body_count)) return true;
   const auto n = static_cast<std::ptrdiff_t>(state.body_count);
   int moved_any = 0;
   // No early exit: between rebuilds every body is tested anyway, and the loop stays branch-free.
 #pragma omp parallel for schedule(static) reduction(| : moved_any) if (threaded)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const double dx = x[3 * i] - ref[3 * i];
-    const double dy = x[3 * i + 1] - ref[3 * i + 1];
-    const double dth = x[3 * i + 2] - ref[3 * i + 2];
-    const double moved = std::sqrt(dx * dx + dy * dy) + std::abs(dth) * arm[i];
-    moved_any |= moved > limit ? 1 : 0;
-  }
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    moved_any |= moved_beyond_half_skin(state.position, static_cast<std::size_t>(i)) ? 1 : 0;
   return moved_any != 0;
 }
 
