@@ -126,21 +126,25 @@ void CentralDifference::evaluate(bool startup, bool rebuild) {
 
 bool CentralDifference::kick_drift() {
   const std::size_t n = state_.body_count;
-  double* x = state_.position();
-  double* v = state_.velocity();
-  const double* vn = velocity_next_.data();
+  double* __restrict x = state_.position();
+  double* __restrict v = state_.velocity();
+  const double* __restrict vn = velocity_next_.data();
   const double dt = settings_.dt_s;
   const bool ready = list_.rebuild_test_ready(scene_, n);
+  const ContactList::RebuildTest test = list_.rebuild_test();
   const auto bodies = static_cast<std::ptrdiff_t>(n);
   int moved = 0;
   // The drift and the rebuild test in one pass over the bodies.
 #pragma omp parallel for schedule(static) reduction(| : moved) if (threaded())
   for (std::ptrdiff_t i = 0; i < bodies; ++i) {
-    for (std::ptrdiff_t k = 3 * i; k < 3 * i + 3; ++k) {
-      v[k] = vn[k];
-      x[k] += dt * v[k];
-    }
-    if (ready) moved |= list_.moved_beyond_half_skin(x, static_cast<std::size_t>(i)) ? 1 : 0;
+    const double v0 = vn[3 * i], v1 = vn[3 * i + 1], v2 = vn[3 * i + 2];
+    v[3 * i] = v0;
+    v[3 * i + 1] = v1;
+    v[3 * i + 2] = v2;
+    x[3 * i] += dt * v0;
+    x[3 * i + 1] += dt * v1;
+    x[3 * i + 2] += dt * v2;
+    moved |= ready && test.moved(x, static_cast<std::size_t>(i)) ? 1 : 0;
   }
   ++step_;
   return !ready || moved != 0;

@@ -88,11 +88,12 @@ bool ContactList::rebuild_test_ready(const Scene& scene, std::size_t body_count)
 bool ContactList::needs_rebuild(const Scene& scene, const StateView& state, bool threaded) const {
   if (!rebuild_test_ready(scene, state.body_count)) return true;
   const auto n = static_cast<std::ptrdiff_t>(state.body_count);
+  const RebuildTest test = rebuild_test();
   int moved_any = 0;
   // No early exit: between rebuilds every body is tested anyway, and the loop stays branch-free.
 #pragma omp parallel for schedule(static) reduction(| : moved_any) if (threaded)
   for (std::ptrdiff_t i = 0; i < n; ++i)
-    moved_any |= moved_beyond_half_skin(state.position, static_cast<std::size_t>(i)) ? 1 : 0;
+    moved_any |= test.moved(state.position, static_cast<std::size_t>(i)) ? 1 : 0;
   return moved_any != 0;
 }
 

@@ -89,16 +89,22 @@ class ContactList {
   bool needs_rebuild(const Scene& scene, const StateView& state, bool threaded = false) const;
   // needs_rebuild() in two parts, for a stepper that tests each body in its own pass over the bodies:
   // rebuild_test_ready() (serially, first) is false when a rebuild is due whatever the positions (no
-  // build yet, or for another body count); moved_beyond_half_skin() tests one body.
+  // build yet, or for another body count); then rebuild_test().moved(x, i) tests body i.
+  struct RebuildTest {
+    const double* reference;  // 3N
+    const double* arm;        // N
+    double limit_m;           // half the skin
+    bool moved(const double* position, std::size_t body) const {
+      const double* ref = reference + 3 * body;
+      const double* x = position + 3 * body;
+      const double dx = x[0] - ref[0];
+      const double dy = x[1] - ref[1];
+      const double dth = x[2] - ref[2];
+      return std::sqrt(dx * dx + dy * dy) + std::abs(dth) * arm[body] > limit_m;
+    }
+  };
   bool rebuild_test_ready(const Scene& scene, std::size_t body_count) const;
-  bool moved_beyond_half_skin(const double* position, std::size_t body) const {
-    const double* ref = reference_position_.data() + 3 * body;
-    const double* x = position + 3 * body;
-    const double dx = x[0] - ref[0];
-    const double dy = x[1] - ref[1];
-    const double dth = x[2] - ref[2];
-    return std::sqrt(dx * dx + dy * dy) + std::abs(dth) * rotation_arm_m_[body] > 0.5 * skin_m;
-  }
+  RebuildTest rebuild_test() const { return {reference_position_.data(), rotation_arm_m_.data(), 0.5 * skin_m}; }
 
   // For checkpoints: the positions of the last build, and an exact restore of slots, skin, build
   // count and those positions (the scratch grid and boxes are rebuilt on the next build).
