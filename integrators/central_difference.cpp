@@ -61,6 +61,7 @@ void CentralDifference::evaluate(bool startup, bool rebuild) {
   if (rebuild) {
     // The committed history is remapped in place: one history array at the peak, not two.
     std::vector<std::int64_t> previous_index;
+    list_.build_threads = threaded() ? omp_get_max_threads() : 1;
     list_.build(scene_, view, previous_index);
     remap_slots_in_place(history_, previous_index, ContactHistory{});
   }

@@ -1,5 +1,7 @@
 #include "contact_list.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -105,13 +107,19 @@ void ContactList::build(const Scene& scene, const StateView& state,
   // fresh allocation (at N = 1e6 the page faults took a tenth of the run; studies/bench/RESULTS.md).
   std::vector<ContactKey>& old = old_keys_;
   old.resize(slots.size());
-  for (std::size_t k = 0; k < slots.size(); ++k) old[k] = slots[k].key;
-  slots.clear();
+  const auto n_old = static_cast<std::ptrdiff_t>(slots.size());
+#pragma omp parallel for schedule(static) if (build_threads > 1) num_threads(build_threads)
+  for (std::ptrdiff_t k = 0; k < n_old; ++k) old[k] = slots[k].key;
   if (plain_scene_ != &scene || plain_count_ != scene.primitives.size()) {
     plain_scene_ = &scene;
     plain_count_ = scene.primitives.size();
     plain_ = is_plain_disc_scene(scene);
   }
+  if (disc_grid && plain_ && build_disc_slots(scene, state)) {
+    finish_build(state, previous_index);
+    return;
+  }
+  slots.clear();
   const std::uint32_t n_prim = static_cast<std::uint32_t>(scene.primitives.size());
   const double margin = 0.5 * skin_m;
   boxes_.resize(n_prim);
@@ -232,12 +240,29 @@ void ContactList::build(const Scene& scene, const StateView& state,
   const auto by_key = [](const ContactSlot& x, const ContactSlot& y) { return x.key < y.key; };
   if (!std::is_sorted(slots.begin(), slots.end(), by_key)) std::sort(slots.begin(), slots.end(), by_key);
 
-  // Merge old and new keys (both sorted).
-  previous_index.assign(slots.size(), -1);
-  std::size_t i = 0;
-  for (std::size_t k = 0; k < slots.size(); ++k) {
-    while (i < old.size() && old[i] < slots[k].key) ++i;
-    if (i < old.size() && old[i] == slots[k].key) previous_index[k] = static_cast<std::int64_t>(i);
+  finish_build(state, previous_index);
+}
+
+void ContactList::finish_build(const StateView& state, std::vector<std::int64_t>& previous_index) {
+  // Merge old and new keys (both sorted); threaded, each range of new slots starts its walk through the
+  // old keys where a binary search puts its first key.
+  const std::vector<ContactKey>& old = old_keys_;
+  previous_index.resize(slots.size());
+  const std::size_t n_slots = slots.size();
+  const int threads = build_threads > 1 ? build_threads : 1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto tn = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t begin = n_slots * t / tn, end = n_slots * (t + 1) / tn;
+    std::size_t i = begin < end
+                        ? static_cast<std::size_t>(
+                              std::lower_bound(old.begin(), old.end(), slots[begin].key) - old.begin())
+                        : 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      while (i < old.size() && old[i] < slots[k].key) ++i;
+      previous_index[k] = i < old.size() && old[i] == slots[k].key ? static_cast<std::int64_t>(i) : -1;
+    }
   }
   reference_position_.assign(state.position, state.position + 3 * state.body_count);
   ++build_count;

@@ -78,6 +78,9 @@ class ContactList {
   // adaptive ledger closure measured worse with the rarer resizes (tests/test_arkode.cpp, ArkodeLedger:
   // 6.5e-7 -> 2.4e-5 of the turnover at rtol 1e-8), for a reason not yet found.
   bool disc_rotation_counts = false;
+  // Threads for a plain-disc scene's rebuild (boxes, pair search, slots and merge; the same list for
+  // every count). The central-difference stepper sets it when its loops run threaded.
+  int build_threads = 1;
 
   // Rebuilds the slots around the given state. previous_index[k] is the index the new slot k had
   // before (or -1 when it is new), for remapping any per-slot array.
@@ -104,7 +107,9 @@ class ContactList {
     }
   };
   bool rebuild_test_ready(const Scene& scene, std::size_t body_count) const;
-  RebuildTest rebuild_test() const { return {reference_position_.data(), rotation_arm_m_.data(), 0.5 * skin_m}; }
+  RebuildTest rebuild_test() const {
+    return {reference_position_.data(), rotation_arm_m_.data(), 0.5 * skin_m};
+  }
 
   // For checkpoints: the positions of the last build, and an exact restore of slots, skin, build
   // count and those positions (the scratch grid and boxes are rebuilt on the next build).
@@ -125,6 +130,15 @@ class ContactList {
   std::size_t plain_count_ = 0;
   bool plain_ = false;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thread_pairs_;
+  // Plain discs: the slots straight from compact per-body arrays (contact_list_discs.cpp); false when the
+  // dense grid does not fit, for the generic path. Cached per scene address and body count.
+  bool build_disc_slots(const Scene& scene, const StateView& state);
+  void finish_build(const StateView& state, std::vector<std::int64_t>& previous_index);
+  const Scene* disc_scene_ = nullptr;
+  std::vector<double> disc_radius_m_;
+  std::vector<double> disc_mass_kg_;
+  std::vector<std::uint8_t> disc_fixed_;
   // Per body, how far a rotation moves its outline per radian: 0 for a body that is one circle centred
   // on its origin (turning it moves nothing), its bounding radius otherwise. Filled by needs_rebuild per
   // scene address and body count (the same caveat against editing a scene in place as above).

@@ -18,7 +18,8 @@ bool beyond_disc_reach(const Aabb& a, const Aabb& b) {
 
 bool find_disc_pairs(const std::vector<Aabb>& boxes, std::vector<std::uint32_t>& cell_start,
                      std::vector<std::uint32_t>& items,
-                     std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) {
+                     std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, int threads,
+                     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>>* thread_pairs) {
   pairs.clear();
   const auto n = static_cast<std::uint32_t>(boxes.size());
   if (n < 2) return true;
@@ -66,26 +67,47 @@ bool find_disc_pairs(const std::vector<Aabb>& boxes, std::vector<std::uint32_t>&
   for (std::size_t c = cells; c > 0; --c) cell_start[c] = cell_start[c - 1];
   cell_start[0] = 0;
 
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::size_t run_start = pairs.size();
-    const Aabb& bi = boxes[i];
-    const std::int64_t ix = cell_x(bi), iy = cell_y(bi);
-    const std::int64_t x0 = std::max<std::int64_t>(ix - 1, 0), x1 = std::min<std::int64_t>(ix + 1, nx - 1);
-    for (std::int64_t y = std::max<std::int64_t>(iy - 1, 0); y <= std::min<std::int64_t>(iy + 1, ny - 1);
-         ++y) {
-      const std::uint32_t first = cell_start[static_cast<std::size_t>(y * nx + x0)];
-      const std::uint32_t last = cell_start[static_cast<std::size_t>(y * nx + x1) + 1];
-      for (std::uint32_t e = first; e < last; ++e) {
-        const std::uint32_t j = items[e];
-        if (j <= i || !overlaps(bi, boxes[j])) continue;
-        if (beyond_disc_reach(bi, boxes[j])) continue;
-        pairs.emplace_back(i, j);
+  const auto search = [&](std::uint32_t begin, std::uint32_t end,
+                          std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) {
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const std::size_t run_start = out.size();
+      const Aabb& bi = boxes[i];
+      const std::int64_t ix = cell_x(bi), iy = cell_y(bi);
+      const std::int64_t x0 = std::max<std::int64_t>(ix - 1, 0), x1 = std::min<std::int64_t>(ix + 1, nx - 1);
+      for (std::int64_t y = std::max<std::int64_t>(iy - 1, 0); y <= std::min<std::int64_t>(iy + 1, ny - 1);
+           ++y) {
+        const std::uint32_t first = cell_start[static_cast<std::size_t>(y * nx + x0)];
+        const std::uint32_t last = cell_start[static_cast<std::size_t>(y * nx + x1) + 1];
+        for (std::uint32_t e = first; e < last; ++e) {
+          const std::uint32_t j = items[e];
+          if (j <= i || !overlaps(bi, boxes[j])) continue;
+          if (beyond_disc_reach(bi, boxes[j])) continue;
+          out.emplace_back(i, j);
+        }
       }
+      if (out.size() - run_start > 1)
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(run_start), out.end(),
+                  [](const auto& a, const auto& b) { return a.second < b.second; });
     }
-    if (pairs.size() - run_start > 1)
-      std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(run_start), pairs.end(),
-                [](const auto& a, const auto& b) { return a.second < b.second; });
+  };
+  if (threads <= 1 || thread_pairs == nullptr) {
+    search(0, n, pairs);
+    return true;
   }
+  const auto tn = static_cast<std::size_t>(threads);
+  thread_pairs->resize(tn);
+  const auto ranges = static_cast<std::ptrdiff_t>(tn);
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (std::ptrdiff_t r = 0; r < ranges; ++r) {
+    const auto t = static_cast<std::size_t>(r);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>>& part = (*thread_pairs)[t];
+    part.clear();
+    search(static_cast<std::uint32_t>(n * t / tn), static_cast<std::uint32_t>(n * (t + 1) / tn), part);
+  }
+  std::size_t total = 0;
+  for (const auto& part : *thread_pairs) total += part.size();
+  pairs.reserve(total);
+  for (const auto& part : *thread_pairs) pairs.insert(pairs.end(), part.begin(), part.end());
   return true;
 }
 

@@ -27,8 +27,11 @@ bool beyond_disc_reach(const Aabb& a, const Aabb& b);
 // Fills pairs (i < j, sorted) from the boxes of n discs. Returns false, leaving
 // pairs empty, when the grid would need more than 4 n + 16 cells (discs spread far apart, or
 // non-finite boxes): the caller then uses the hashed CellGrid. cell_start is scratch.
-bool find_disc_pairs(const std::vector<Aabb>& boxes, std::vector<std::uint32_t>& cell_start,
-                     std::vector<std::uint32_t>& items,
-                     std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs);
+// threads > 1: the search is split into that many ranges of i in OpenMP threads, each into its own part
+// of thread_pairs, and the parts are concatenated in order (the same pairs in the same order).
+bool find_disc_pairs(
+    const std::vector<Aabb>& boxes, std::vector<std::uint32_t>& cell_start, std::vector<std::uint32_t>& items,
+    std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, int threads = 1,
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>>* thread_pairs = nullptr);
 
 }  // namespace dem2d

@@ -78,27 +78,45 @@ TEST(ContactList, EveryTouchingPairHasASlotUntilTheSkinIsUsedUp) {
   EXPECT_GT(touching, 100u);  // the scene is dense enough to test something
 }
 
+// Also with the plain-disc build threaded over 2 and 3 ranges (contact_list_discs.cpp), and with some
+// discs fixed (no slot between two fixed discs, none between a fixed disc and a wall).
 TEST(ContactList, DiscGridGivesTheSameSlotsAsTheCellGrid) {
   for (std::uint64_t seed : {1u, 2u, 5u}) {
     testing::SceneBuilder sb = random_discs(seed);
-    ContactList dense, hashed;
-    dense.skin_m = hashed.skin_m = 0.05;
+    if (seed == 2u)
+      for (std::size_t i = 0; i < sb.scene.bodies.size(); i += 7) sb.scene.bodies[i].fixed = true;
+    ContactList hashed;
+    ContactList dense[3];
+    hashed.skin_m = 0.05;
     hashed.disc_grid = false;
-    std::vector<std::int64_t> previous_dense, previous_hashed;
+    for (int d = 0; d < 3; ++d) {
+      dense[d].skin_m = 0.05;
+      dense[d].build_threads = d + 1;
+    }
+    std::vector<std::int64_t> previous_dense[3], previous_hashed;
     BodyStateArray state = sb.state();
     for (int round = 0; round < 3; ++round) {  // rebuilds remap against the previous slots too
-      dense.build(sb.scene, state.view(), previous_dense);
       hashed.build(sb.scene, state.view(), previous_hashed);
-      ASSERT_EQ(dense.slots.size(), hashed.slots.size()) << "seed " << seed << " round " << round;
-      for (std::size_t k = 0; k < dense.slots.size(); ++k) {
-        EXPECT_TRUE(dense.slots[k].key == hashed.slots[k].key) << "slot " << k;
-        EXPECT_EQ(dense.slots[k].normal_damping_n_s_m, hashed.slots[k].normal_damping_n_s_m);
+      for (int d = 0; d < 3; ++d) {
+        dense[d].build(sb.scene, state.view(), previous_dense[d]);
+        ASSERT_EQ(dense[d].slots.size(), hashed.slots.size()) << "seed " << seed << " round " << round;
+        for (std::size_t k = 0; k < hashed.slots.size(); ++k) {
+          const ContactSlot& x = dense[d].slots[k];
+          const ContactSlot& y = hashed.slots[k];
+          EXPECT_TRUE(x.key == y.key) << "slot " << k << ", " << d + 1 << " threads";
+          EXPECT_EQ(x.primitive_a, y.primitive_a);
+          EXPECT_EQ(x.primitive_b, y.primitive_b);
+          EXPECT_EQ(x.slot_count, y.slot_count);
+          EXPECT_EQ(x.normal_damping_n_s_m, y.normal_damping_n_s_m);
+          EXPECT_EQ(x.shear_damping_n_s_m, y.shear_damping_n_s_m);
+          EXPECT_EQ(x.effective_mass_kg, y.effective_mass_kg);
+        }
+        EXPECT_EQ(previous_dense[d], previous_hashed);
       }
-      EXPECT_EQ(previous_dense, previous_hashed);
       for (std::size_t i = 0; i < state.body_count; ++i)
         state.position()[3 * i] += 0.03 * std::sin(static_cast<double>(i));
     }
-    EXPECT_GT(dense.slots.size(), 300u);  // non-trivial: about one candidate per disc or more
+    EXPECT_GT(hashed.slots.size(), 300u);  // non-trivial: about one candidate per disc or more
   }
 }
 
