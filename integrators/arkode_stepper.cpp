@@ -4,6 +4,7 @@
 
 #include <arkode/arkode_erkstep.h>
 #include <nvector/nvector_serial.h>
+#include <omp.h>
 #include <sundials/sundials_context.h>
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include "arkode_tables.hpp"
 #include "arkode_vector_ops.hpp"
 #include "butcher_tables.hpp"
+#include "central_difference_bodies.hpp"
 #include "narrow_phase.hpp"
 
 namespace dem2d {
@@ -74,8 +76,30 @@ void check_arkode_choice(const StepperChoice& c) {
 
 // ---------------------------------------------------------------------------------------------
 
+// Whole-state copies and comparisons of the adapter (a few per step), in the threads of the threaded
+// force pass on long states: element-wise, so the same result for every thread count.
+namespace {
+bool threaded_length(std::size_t m) {
+  return m >= 32768 && force_pass_options().threaded && omp_get_max_threads() > 1;
+}
+void copy_state(const double* from, std::size_t m, std::vector<double>& to) {
+  to.resize(m);
+  double* out = to.data();
+  const auto len = static_cast<std::ptrdiff_t>(m);
+#pragma omp parallel for schedule(static) if (threaded_length(m))
+  for (std::ptrdiff_t i = 0; i < len; ++i) out[i] = from[i];
+}
+bool same_state(const double* a, const double* b, std::size_t m) {
+  const auto len = static_cast<std::ptrdiff_t>(m);
+  int differ = 0;
+#pragma omp parallel for schedule(static) reduction(| : differ) if (threaded_length(m))
+  for (std::ptrdiff_t i = 0; i < len; ++i) differ |= a[i] == b[i] ? 0 : 1;
+  return differ == 0;
+}
+}  // namespace
+
 struct ArkodeStepper::Impl {
-  Impl(const Scene& scene_, const StepperChoice& choice_) : scene(scene_), choice(choice_) {}
+  Impl(const Scene& scene_, const StepperChoice& choice_) : scene(scene_), choice(choice_), bodies(scene_) {}
   ~Impl() {
     if (mem) ERKStepFree(&mem);
     if (y) N_VDestroy(y);
@@ -86,8 +110,9 @@ struct ArkodeStepper::Impl {
 
   const Scene& scene;
   StepperChoice choice;
-  std::size_t n = 0;  // bodies
-  std::size_t k = 0;  // contact slots
+  BodyDynamicsTable bodies;  // mass properties, compact (central_difference_bodies.hpp)
+  std::size_t n = 0;         // bodies
+  std::size_t k = 0;         // contact slots
 
   SUNContext ctx = nullptr;
   void* mem = nullptr;
@@ -179,11 +204,59 @@ struct ArkodeStepper::Impl {
     if (flag < 0) fail(call, flag);
   }
 
-  // One force evaluation at Y (6N + K + 3 values); remember: keep it as the cached evaluation.
-  const ForceResult& evaluate(double time, const double* Y, bool remember) {
+  // The bodies' part of the derivative D from the total forces f: dx/dt = v (prescribed for fixed
+  // bodies), dv/dt = F / m, domega/dt = T / I. A body hook of the force pass (each chunk as soon as its
+  // forces are final, in the pass's threads), or a loop of its own after a cached evaluation.
+  struct Derivative {
+    const Impl* self;
+    const double* Y;
+    double* D;
+  };
+  static void body_derivative(void* context, const double* f, std::size_t begin, std::size_t end,
+                              std::size_t) {
+    const Derivative& d = *static_cast<const Derivative*>(context);
+    const Impl& s = *d.self;
+    const std::size_t n = s.n;
+    const double* v = d.Y + 3 * n;
+    const BodyDynamics* dyn = s.bodies.dynamics.data();
+    for (std::size_t i = begin; i < end; ++i) {
+      double* dx = d.D + 3 * i;
+      double* dv = d.D + 3 * n + 3 * i;
+      if (s.bodies.kind[i] == BodyKind::fixed) {
+        const Body& b = s.scene.bodies[i];
+        dx[0] = b.prescribed_velocity_m_s.x;
+        dx[1] = b.prescribed_velocity_m_s.y;
+        dx[2] = b.prescribed_omega_rad_s;
+        dv[0] = dv[1] = dv[2] = 0.0;
+        continue;
+      }
+      dx[0] = v[3 * i];
+      dx[1] = v[3 * i + 1];
+      dx[2] = v[3 * i + 2];
+      const double inv_m = dyn[i].inv_mass;  // 1 / m
+      const double inertia = dyn[i].inertia_kg_m2;
+      dv[0] = f[3 * i] * inv_m;
+      dv[1] = f[3 * i + 1] * inv_m;
+      dv[2] = inertia > 0.0 ? f[3 * i + 2] / inertia : 0.0;
+    }
+  }
+  // Derivative to fill in the evaluation, or null; set to whether it was filled.
+  void hook_derivative(ForceRequest& req, Derivative* d) {
+    if (!d) return;
+    req.body_hook.run = &Impl::body_derivative;
+    req.body_hook.context = d;
+    req.body_hook.after_loads = true;
+  }
+
+  // One force evaluation at Y (6N + K + 3 values); remember: keep it as the cached evaluation. With d, the
+  // bodies' derivative is written in the pass (*filled = true; not on a cache hit).
+  const ForceResult& evaluate(double time, const double* Y, bool remember, Derivative* d = nullptr,
+                              bool* filled = nullptr) {
     const std::size_t m = size();
-    if (cache_valid && time == cache_t && std::equal(Y, Y + m, cache_y.begin())) return res;
+    if (cache_valid && time == cache_t && same_state(Y, cache_y.data(), m)) return res;
     ForceRequest req;
+    hook_derivative(req, d);
+    if (filled) *filled = d != nullptr;
     req.form = ShearForm::rate;
     req.shear_displacement_m = k ? Y + 6 * n : nullptr;
     req.contact_mode = choice.events && mode.size() == k && k ? mode.data() : nullptr;
@@ -194,7 +267,7 @@ struct ArkodeStepper::Impl {
     ++own.force_evaluations;
     cache_valid = remember;
     if (remember) {
-      cache_y.assign(Y, Y + m);
+      copy_state(Y, m, cache_y);
       cache_t = time;
     }
     return res;
@@ -202,9 +275,12 @@ struct ArkodeStepper::Impl {
 
   // The end state's evaluation with the projection in the pass (fused_projection): res becomes f at the
   // projected state y', which is cached as such (y' = Y with u_s' and the released energy in D_s).
-  const ForceResult& evaluate_projected(double time, const double* Y) {
+  const ForceResult& evaluate_projected(double time, const double* Y, Derivative* d = nullptr,
+                                        bool* filled = nullptr) {
     const std::size_t m = size();
     ForceRequest req;
+    hook_derivative(req, d);
+    if (filled) *filled = d != nullptr;
     req.form = ShearForm::rate;
     req.shear_displacement_m = k ? Y + 6 * n : nullptr;
     req.load_scale = load_scale(time);
@@ -212,9 +288,9 @@ struct ArkodeStepper::Impl {
     req.project_shear = true;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     ++own.force_evaluations;
-    fused_from.assign(Y, Y + m);
+    copy_state(Y, m, fused_from);
     fused_valid = true;
-    cache_y.assign(Y, Y + m);
+    copy_state(Y, m, cache_y);
     if (res.projection_changed) {
       std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
       cache_y[6 * n + k + 1] += res.projection_released_j;
@@ -233,30 +309,16 @@ struct ArkodeStepper::Impl {
         choice.adaptive || std::abs(time - step_end) <= 1e3 * std::numeric_limits<double>::epsilon() *
                                                             (std::abs(step_end) + choice.dt_s);
     const bool end_state = fused_projection && at_step_end && ++end_calls == end_calls_expected;
-    const ForceResult& r =
-        end_state ? evaluate_projected(time, Y) : evaluate(time, Y, at_step_end && !fused_projection);
-    const double* v = Y + 3 * n;
-    const double* f = r.generalized_force.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Body& b = scene.bodies[i];
-      double* dx = D + 3 * i;
-      double* dv = D + 3 * n + 3 * i;
-      if (b.fixed) {
-        dx[0] = b.prescribed_velocity_m_s.x;
-        dx[1] = b.prescribed_velocity_m_s.y;
-        dx[2] = b.prescribed_omega_rad_s;
-        dv[0] = dv[1] = dv[2] = 0.0;
-        continue;
-      }
-      dx[0] = v[3 * i];
-      dx[1] = v[3 * i + 1];
-      dx[2] = v[3 * i + 2];
-      const double inv_m = 1.0 / b.mass_kg;
-      dv[0] = f[3 * i] * inv_m;
-      dv[1] = f[3 * i + 1] * inv_m;
-      dv[2] = b.inertia_kg_m2 > 0.0 ? f[3 * i + 2] / b.inertia_kg_m2 : 0.0;
-    }
-    for (std::size_t j = 0; j < k; ++j) D[6 * n + j] = r.shear_rate_m_s[j];
+    Derivative d{this, Y, D};
+    bool filled = false;
+    const ForceResult& r = end_state ? evaluate_projected(time, Y, &d, &filled)
+                                     : evaluate(time, Y, at_step_end && !fused_projection, &d, &filled);
+    if (!filled) body_derivative(&d, r.generalized_force.data(), 0, n, 0);
+    const double* rate = r.shear_rate_m_s.data();
+    double* Du = D + 6 * n;
+    const auto slots = static_cast<std::ptrdiff_t>(k);
+#pragma omp parallel for schedule(static) if (k >= 32768 && force_pass_options().threaded)
+    for (std::ptrdiff_t j = 0; j < slots; ++j) Du[j] = rate[j];
     D[6 * n + k] = r.damping_power_w;
     D[6 * n + k + 1] = r.slip_power_w;
     D[6 * n + k + 2] = r.external_power_w;
@@ -351,7 +413,8 @@ struct ArkodeStepper::Impl {
   bool project() {
     if (k == 0) return false;
     if (fused_projection) {
-      const bool seen = fused_valid && std::equal(y_data.begin(), y_data.end(), fused_from.begin());
+      const bool seen = fused_valid && fused_from.size() == y_data.size() &&
+                        same_state(y_data.data(), fused_from.data(), y_data.size());
       fused_valid = false;
       if (!seen) {
         // The step's end state was not the one evaluated with the projection (ARKODE hands back an
@@ -402,7 +465,9 @@ struct ArkodeStepper::Impl {
   // Contact list rebuild and ERKStepResize (arkode_stepper.hpp, 2).
   void rebuild_if_needed(bool force) {
     const StateView view{position(), velocity(), n};
-    if (!force && !list.needs_rebuild(scene, view)) return;
+    const bool threaded = force_pass_options().threaded && omp_get_max_threads() > 1 && n >= 4096;
+    if (!force && !list.needs_rebuild(scene, view, threaded)) return;
+    list.build_threads = threaded ? omp_get_max_threads() : 1;
     const std::vector<ContactSlot> old_slots = list.slots;
     std::vector<std::int64_t> previous;
     list.build(scene, view, previous);

@@ -2,6 +2,7 @@
 #include "arkode_vector_ops.hpp"
 
 #include <nvector/nvector_serial.h>
+#include <omp.h>
 #include <sundials/sundials_context.h>
 
 #include <algorithm>
@@ -11,12 +12,22 @@
 #include <random>
 #include <stdexcept>
 
+#include "force_evaluation.hpp"
+
 namespace dem2d {
 
 namespace {
 
 inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
 inline realtype* data(N_Vector v) { return NV_DATA_S(v); }
+
+// The element-wise operations below (not the reductions, whose sums would then depend on the thread
+// count) run in OpenMP threads with the threaded force pass, on long vectors: each element is computed
+// as serially, so the bits do not depend on the thread count.
+constexpr sunindextype kMinParallelLength = 32768;
+inline bool threaded(sunindextype n) {
+  return n >= kMinParallelLength && force_pass_options().threaded && omp_get_max_threads() > 1;
+}
 
 // z = a x + b y. NVECTOR_SERIAL forms a (x + y) when a == b and a (x - y) when a == -b (unless a or b
 // is +-1, where every form it uses rounds as a x + b y); the same forms are used here, so the rounding
@@ -27,11 +38,15 @@ void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
   const realtype* yd = data(y);
   realtype* zd = data(z);
   const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
+  const bool par = threaded(n);
   if (!unit && a == b) {
+#pragma omp parallel for schedule(static) if (par)
     for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
   } else if (!unit && a == -b) {
+#pragma omp parallel for schedule(static) if (par)
     for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
   } else {
+#pragma omp parallel for schedule(static) if (par)
     for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
   }
 }
@@ -61,10 +76,14 @@ void scale(realtype c, N_Vector x, N_Vector z) {
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
+  const bool par = threaded(n);
   if (c == 1.0) {
-    if (zd != xd) std::copy(xd, xd + n, zd);
+    if (zd == xd) return;
+#pragma omp parallel for schedule(static) if (par)
+    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i];
     return;
   }
+#pragma omp parallel for schedule(static) if (par)
   for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
 }
 
@@ -207,6 +226,7 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
     return 0;
   }
   constexpr sunindextype kBlock = 512;
+#pragma omp parallel for schedule(static) if (threaded(n))
   for (sunindextype begin = 0; begin < n; begin += kBlock) {
     const sunindextype end = std::min(n, begin + kBlock);
     realtype* __restrict zb = zd + begin;
@@ -230,6 +250,7 @@ int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z)
     const realtype* yd = data(Y[j]);
     realtype* zd = data(Z[j]);
     const realtype aj = a[j];
+#pragma omp parallel for schedule(static) if (threaded(n))
     for (sunindextype i = 0; i < n; ++i) zd[i] = aj * xd[i] + yd[i];
   }
   return 0;

@@ -60,7 +60,7 @@ void CentralDifference::evaluate(bool startup, bool rebuild) {
   const StateView view = state_.view();
   if (rebuild) {
     // The committed history is remapped in place: one history array at the peak, not two.
-    std::vector<std::int64_t> previous_index;
+    std::vector<std::int64_t>& previous_index = previous_index_;  // a member: no allocation per build
     list_.build_threads = threaded() ? omp_get_max_threads() : 1;
     list_.build(scene_, view, previous_index);
     remap_slots_in_place(history_, previous_index, ContactHistory{});

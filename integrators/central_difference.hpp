@@ -91,8 +91,9 @@ class CentralDifference : public Stepper {
   // table_; external_now_ at n.
   std::vector<double> external_prev_;
   std::vector<double> external_now_;
-  std::vector<BodyPassSums> body_parts_;  // per part of the body pass
-  double load_scale_ = 1.0;               // of the last evaluation
+  std::vector<BodyPassSums> body_parts_;      // per part of the body pass
+  std::vector<std::int64_t> previous_index_;  // rebuild scratch
+  double load_scale_ = 1.0;                   // of the last evaluation
   // a_n as restored from a checkpoint, until the next evaluation (checkpoint() otherwise recomputes a_n
   // from the stored contact forces).
   std::vector<double> restored_acceleration_;

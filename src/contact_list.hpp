@@ -139,6 +139,7 @@ class ContactList {
   std::vector<double> disc_radius_m_;
   std::vector<double> disc_mass_kg_;
   std::vector<std::uint8_t> disc_fixed_;
+  std::vector<std::size_t> range_scratch_[4];
   // Per body, how far a rotation moves its outline per radian: 0 for a body that is one circle centred
   // on its origin (turning it moves nothing), its bounding radius otherwise. Filled by needs_rebuild per
   // scene address and body count (the same caveat against editing a scene in place as above).

@@ -84,7 +84,14 @@ bool ContactList::build_disc_slots(const Scene& scene, const StateView& state) {
 
   // Ranges of discs, and where their pairs start (pairs are sorted by disc a).
   const auto tn = static_cast<std::size_t>(threads);
-  std::vector<std::size_t> disc_bound(tn + 1), pair_bound(tn + 1), slot_bound(tn + 1, 0);
+  std::vector<std::size_t>& disc_bound = range_scratch_[0];  // members: no allocation per build
+  std::vector<std::size_t>& pair_bound = range_scratch_[1];
+  std::vector<std::size_t>& slot_bound = range_scratch_[2];
+  std::vector<std::size_t>& counts = range_scratch_[3];
+  disc_bound.resize(tn + 1);
+  pair_bound.resize(tn + 1);
+  slot_bound.assign(tn + 1, 0);
+  counts.assign(tn, 0);
   for (std::size_t t = 0; t <= tn; ++t) {
     disc_bound[t] = n * t / tn;
     pair_bound[t] = static_cast<std::size_t>(
@@ -118,7 +125,6 @@ bool ContactList::build_disc_slots(const Scene& scene, const StateView& state) {
     }
     while (wall_cursor < disc_bound[t + 1]) add_walls(wall_cursor++);
   };
-  std::vector<std::size_t> counts(tn, 0);
   const auto ranges = static_cast<std::ptrdiff_t>(tn);
 #pragma omp parallel for schedule(static, 1) num_threads(threads) if (threads > 1)
   for (std::ptrdiff_t t = 0; t < ranges; ++t) counts[t] = count_range(static_cast<std::size_t>(t));

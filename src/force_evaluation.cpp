@@ -382,8 +382,12 @@ void finish_bodies(const Scene& scene, const StateView& state, const ForceReques
                    std::size_t begin, std::size_t end, std::size_t part, Accumulator& acc) {
   const BodyForceHook& hook = request.body_hook;
   if (hook.run) {
-    for (std::size_t b = begin; b < end; b += kBodyChunk)
-      hook.run(hook.context, f, b, std::min(end, b + kBodyChunk), part);
+    for (std::size_t b = begin; b < end; b += kBodyChunk) {
+      const std::size_t chunk_end = std::min(end, b + kBodyChunk);
+      if (hook.after_loads)
+        for (std::size_t i = b; i < chunk_end; ++i) add_body_loads(scene, state, request, f, i, acc);
+      hook.run(hook.context, f, b, chunk_end, part);
+    }
     return;
   }
   for (std::size_t i = begin; i < end; ++i) add_body_loads(scene, state, request, f, i, acc);

@@ -34,6 +34,9 @@ struct BodyForceHook {
   void (*run)(void* context, const double* contact_force, std::size_t begin, std::size_t end,
               std::size_t part) = nullptr;
   void* context = nullptr;
+  // Instead: the pass adds gravity and loads as without a hook (generalized_force and external_power_w
+  // as usual), and each chunk is handed to the hook after that (the ARKODE adapter's derivative).
+  bool after_loads = false;
 };
 
 struct ForceRequest {

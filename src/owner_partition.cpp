@@ -58,7 +58,8 @@ void build_owner_partition(const ContactList& list, std::size_t n, std::size_t t
   }
   for (std::size_t g = 0; g < p.gathered_body.size(); ++g) p.gathered_start[g + 1] += p.gathered_start[g];
   p.gathered_entry.resize(p.gathered_start.back());
-  std::vector<std::uint32_t> fill(p.gathered_start.begin(), p.gathered_start.end() - 1);
+  std::vector<std::uint32_t>& fill = p.fill_scratch;
+  fill.assign(p.gathered_start.begin(), p.gathered_start.end() - 1);
   for (std::size_t pos = 0; pos < p.boundary_slot.size(); ++pos) {
     const ContactKey& key = slots[p.boundary_slot[pos]].key;
     if (p.gathered[key.body_a])

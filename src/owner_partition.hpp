@@ -52,6 +52,7 @@ struct OwnerPartition {
   std::vector<std::uint32_t> gathered_body;
   std::vector<std::uint32_t> gathered_start;
   std::vector<std::uint32_t> gathered_entry;
+  std::vector<std::uint32_t> fill_scratch;
 
   bool valid_for(const ContactList& l, std::size_t n, std::size_t t) const {
     return list == &l && build == l.build_count && slots == l.slots.size() && bodies == n && threads == t;
