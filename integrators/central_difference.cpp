@@ -42,7 +42,7 @@ CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& i
     state_.velocity()[3 * i + 1] = b.prescribed_velocity_m_s.y;
     state_.velocity()[3 * i + 2] = b.prescribed_omega_rad_s;
   }
-  evaluate(true, list_.needs_rebuild(scene_, state_.view()));
+  evaluate(true, list_.needs_rebuild(scene_, state_.view()), true);
   total0_j_ = row_.total_j();
   row_.energy_error_j = 0.0;
 }
@@ -56,7 +56,7 @@ bool CentralDifference::threaded() const {
          state_.body_count >= kMinParallelBodies;
 }
 
-void CentralDifference::evaluate(bool startup, bool rebuild) {
+void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
   const StateView view = state_.view();
   if (rebuild) {
     // The committed history is remapped in place: one history array at the peak, not two.
@@ -94,6 +94,7 @@ void CentralDifference::evaluate(bool startup, bool rebuild) {
   in.dt_s = dt;
   in.load_scale = req.load_scale;
   in.startup = startup;
+  in.full_row = full_row || startup;
   in.parts = body_parts_.data();
   req.body_hook.run = &central_difference_bodies;
   req.body_hook.context = &in;
@@ -111,8 +112,10 @@ void CentralDifference::evaluate(bool startup, bool rebuild) {
 
   row_.step = step_;
   row_.time_s = time;
-  row_.kinetic_j = sums.kinetic_j;
-  row_.potential_j = sums.potential_j;
+  // A row nobody reads (a step inside advance_to): the probe stands in for the instantaneous terms, so
+  // check_row() still stops a non-finite state here; the next full row replaces them.
+  row_.kinetic_j = in.full_row ? sums.kinetic_j : sums.probe;
+  row_.potential_j = in.full_row ? sums.potential_j : 0.0;
   row_.spring_j = result_.spring_energy_j;
   row_.damping_j = damping_j_;
   row_.slip_j = slip_j_;
@@ -121,7 +124,7 @@ void CentralDifference::evaluate(bool startup, bool rebuild) {
   row_.contacts = result_.active_contacts;
   row_.max_overlap_ratio = result_.max_overlap_ratio;
   row_.max_overlap_body = result_.max_overlap_body;
-  sums.monitors.finish(row_);
+  if (in.full_row) sums.monitors.finish(row_);
   check_row(row_, scene_);
 }
 
@@ -152,7 +155,11 @@ bool CentralDifference::kick_drift() {
 }
 
 void CentralDifference::advance_to(std::uint64_t target) {
-  while (step_ < target) evaluate(false, kick_drift());
+  // The row's instantaneous terms only for the row the caller can read, at the target.
+  while (step_ < target) {
+    const bool rebuild = kick_drift();
+    evaluate(false, rebuild, step_ == target);
+  }
 }
 
 BodyStateArray CentralDifference::synchronized_state() const {

@@ -71,8 +71,9 @@ class CentralDifference : public Stepper {
   void restore(const CentralDifferenceCheckpoint& c);
 
  private:
-  // Evaluates at the current state (rebuilding the contact list first when asked) and kicks.
-  void evaluate(bool startup, bool rebuild);
+  // Evaluates at the current state (rebuilding the contact list first when asked) and kicks; full_row:
+  // with the row's instantaneous terms (central_difference_bodies.hpp, BodyPassInput::full_row).
+  void evaluate(bool startup, bool rebuild, bool full_row);
   // x_{n+1} = x_n + dt v_{n+1/2}; returns whether the contact list must be rebuilt there.
   bool kick_drift();
   double load_scale(double time_s) const;

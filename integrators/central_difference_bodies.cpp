@@ -47,6 +47,7 @@ void BodyPassSums::add(const BodyPassSums& p) {
   monitors.max_f = std::max(monitors.max_f, p.monitors.max_f);
   monitors.max_v = std::max(monitors.max_v, p.monitors.max_v);
   monitors.n_free += p.monitors.n_free;
+  probe += p.probe;
 }
 
 namespace {
@@ -64,7 +65,7 @@ struct FreeBodyPass {
 
 // A free body (with or without load) under total force F: the kick, the next dashpot velocity and its
 // ledger terms.
-template <bool kStartup, bool kDashpot>
+template <bool kStartup, bool kDashpot, bool kRow>
 inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F, std::size_t i,
                       BodyPassSums& s) {
   const double* v = p.v + 3 * i;
@@ -80,6 +81,10 @@ inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F,
     p.dashpot[3 * i + 1] = vn1 + p.half_dt * (F.fy * d.inv_mass);
     p.dashpot[3 * i + 2] = vn2 + p.half_dt * (F.tz * d.inv_inertia);
   }
+  if constexpr (!kRow) {
+    s.probe += (vn0 + vn1) + vn2;
+    return;
+  }
   // E_k(n) = m v_{n-1/2} . v_{n+1/2} / 2; at the start v_{-1/2} = v_0 - (v_{1/2} - v_0).
   const double vx_prev = kStartup ? 2.0 * v[0] - vn0 : v[0];
   const double vy_prev = kStartup ? 2.0 * v[1] - vn1 : v[1];
@@ -92,7 +97,7 @@ inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F,
   s.monitors.add(F.fx, F.fy, sx, sy);
 }
 
-template <bool kStartup, bool kDashpot>
+template <bool kStartup, bool kDashpot, bool kRow>
 void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t begin, std::size_t end,
             BodyPassSums& sums) {
   const BodyDynamicsTable& table = *in.table;
@@ -115,7 +120,7 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
       continue;
     }
     const BodyDynamics d = dyn[i];
-    free_body<kStartup, kDashpot>(
+    free_body<kStartup, kDashpot, kRow>(
         p, d, BodyForce{f[3 * i] + d.mass_kg * gx, f[3 * i + 1] + d.mass_kg * gy, f[3 * i + 2]}, i, s);
   }
   if (any_special) {
@@ -140,8 +145,8 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
         e[0] = in.load_scale * b.external_force_n.x;
         e[1] = in.load_scale * b.external_force_n.y;
         e[2] = in.load_scale * b.external_torque_n_m;
-        free_body<kStartup, kDashpot>(p, dyn[i], total_body_force(*in.scene, table, f, i, in.load_scale), i,
-                                      s);
+        free_body<kStartup, kDashpot, kRow>(p, dyn[i],
+                                            total_body_force(*in.scene, table, f, i, in.load_scale), i, s);
       }
       if constexpr (!kStartup)
         for (int c = 0; c < 3; ++c) s.work_j += 0.5 * (in.external_prev[3 * j + c] + e[c]) * v[c] * dt;
@@ -156,10 +161,16 @@ void central_difference_bodies(void* input, const double* f, std::size_t begin, 
                                std::size_t part) {
   const BodyPassInput& in = *static_cast<const BodyPassInput*>(input);
   BodyPassSums& s = in.parts[part];
+  // One instantiation per combination (the start always books a full row).
   if (in.startup)
-    in.dashpot_next ? bodies<true, true>(in, f, begin, end, s) : bodies<true, false>(in, f, begin, end, s);
+    in.dashpot_next ? bodies<true, true, true>(in, f, begin, end, s)
+                    : bodies<true, false, true>(in, f, begin, end, s);
+  else if (in.full_row)
+    in.dashpot_next ? bodies<false, true, true>(in, f, begin, end, s)
+                    : bodies<false, false, true>(in, f, begin, end, s);
   else
-    in.dashpot_next ? bodies<false, true>(in, f, begin, end, s) : bodies<false, false>(in, f, begin, end, s);
+    in.dashpot_next ? bodies<false, true, false>(in, f, begin, end, s)
+                    : bodies<false, false, false>(in, f, begin, end, s);
 }
 
 }  // namespace dem2d

@@ -54,6 +54,7 @@ struct BodyPassSums {
   double potential_j = 0.0;
   double work_j = 0.0;
   MonitorSums monitors;
+  double probe = 0.0;  // without the row's terms: the sum of v_{n+1/2}, finite unless the state is not
   void add(const BodyPassSums& part);
 };
 
@@ -69,6 +70,10 @@ struct BodyPassInput {
   double dt_s = 0.0;
   double load_scale = 1.0;
   bool startup = false;
+  // Whether the row's instantaneous terms are wanted (kinetic and potential energy, monitors): only for
+  // a row that will be read. Otherwise the pass books only the cumulative terms (external work) and a
+  // probe for non-finite states, so a blow-up is still caught at the step it happens.
+  bool full_row = true;
   BodyPassSums* parts = nullptr;  // one per part
 };
 
