@@ -211,10 +211,49 @@ struct ArkodeStepper::Impl {
     const Impl* self;
     const double* Y;
     double* D;
+    double load_scale = 1.0;
+    double* power_parts = nullptr;  // per part: the external power of its bodies
   };
-  static void body_derivative(void* context, const double* f, std::size_t begin, std::size_t end,
-                              std::size_t) {
+  // In the pass: the loads first, the same operations as add_body_loads() of force_evaluation.cpp (a body
+  // without load gets m g + s 0 and no power term, s 0 being +-0), from the compact table.
+  static void loads_and_derivative(void* context, double* f, std::size_t begin, std::size_t end,
+                                   std::size_t part) {
     const Derivative& d = *static_cast<const Derivative*>(context);
+    const Impl& s = *d.self;
+    const double* v = d.Y + 3 * s.n;
+    const Vec2 g = s.scene.gravity_m_s2;
+    const double zero_load = d.load_scale * 0.0;
+    const BodyDynamics* dyn = s.bodies.dynamics.data();
+    double power = d.power_parts[part];
+    for (std::size_t i = begin; i < end; ++i) {
+      const BodyKind kind = s.bodies.kind[i];
+      if (kind == BodyKind::free) {
+        const double m = dyn[i].mass_kg;
+        f[3 * i] += m * g.x + zero_load;
+        f[3 * i + 1] += m * g.y + zero_load;
+        f[3 * i + 2] += zero_load;
+        continue;
+      }
+      const Body& body = s.scene.bodies[i];
+      if (kind == BodyKind::fixed) {
+        power -= f[3 * i] * body.prescribed_velocity_m_s.x + f[3 * i + 1] * body.prescribed_velocity_m_s.y +
+                 f[3 * i + 2] * body.prescribed_omega_rad_s;
+        continue;
+      }
+      const Vec2 load = d.load_scale * body.external_force_n;
+      const double torque = d.load_scale * body.external_torque_n_m;
+      f[3 * i] += body.mass_kg * g.x + load.x;
+      f[3 * i + 1] += body.mass_kg * g.y + load.y;
+      f[3 * i + 2] += torque;
+      power += load.x * v[3 * i] + load.y * v[3 * i + 1] + torque * v[3 * i + 2];
+    }
+    d.power_parts[part] = power;
+    body_derivative(context, f, begin, end, part);
+  }
+  static void body_derivative(void* context, double* f, std::size_t begin, std::size_t end, std::size_t) {
+    derivative_of(*static_cast<const Derivative*>(context), f, begin, end);
+  }
+  static void derivative_of(const Derivative& d, const double* f, std::size_t begin, std::size_t end) {
     const Impl& s = *d.self;
     const std::size_t n = s.n;
     const double* v = d.Y + 3 * n;
@@ -240,12 +279,28 @@ struct ArkodeStepper::Impl {
       dv[2] = inertia > 0.0 ? f[3 * i + 2] / inertia : 0.0;
     }
   }
-  // Derivative to fill in the evaluation, or null; set to whether it was filled.
+  // Derivative to fill in the evaluation, or null (then the pass adds the loads itself). With a load
+  // scale that is not finite, s 0 is not +-0: the pass's own loads then.
+  std::vector<double> power_parts;
   void hook_derivative(ForceRequest& req, Derivative* d) {
     if (!d) return;
-    req.body_hook.run = &Impl::body_derivative;
+    d->load_scale = req.load_scale;
     req.body_hook.context = d;
-    req.body_hook.after_loads = true;
+    if (!std::isfinite(req.load_scale)) {
+      req.body_hook.run = &Impl::body_derivative;
+      req.body_hook.after_loads = true;
+      return;
+    }
+    power_parts.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), 0.0);
+    d->power_parts = power_parts.data();
+    req.body_hook.run = &Impl::loads_and_derivative;
+  }
+  // After the pass: the external power the hook summed (in part order), into the result.
+  void finish_derivative(const ForceRequest& req) {
+    if (req.body_hook.run != &Impl::loads_and_derivative) return;
+    double power = 0.0;
+    for (const double p : power_parts) power += p;
+    res.external_power_w = power;
   }
 
   // One force evaluation at Y (6N + K + 3 values); remember: keep it as the cached evaluation. With d, the
@@ -255,15 +310,16 @@ struct ArkodeStepper::Impl {
     const std::size_t m = size();
     if (cache_valid && time == cache_t && same_state(Y, cache_y.data(), m)) return res;
     ForceRequest req;
-    hook_derivative(req, d);
-    if (filled) *filled = d != nullptr;
     req.form = ShearForm::rate;
     req.shear_displacement_m = k ? Y + 6 * n : nullptr;
     req.contact_mode = choice.events && mode.size() == k && k ? mode.data() : nullptr;
     req.load_scale = load_scale(time);
+    hook_derivative(req, d);
+    if (filled) *filled = d != nullptr;
     req.record_normal_force = false;    // not used by the adapter
     req.record_shear_force = remember;  // the projection reads it; stages do not
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
+    finish_derivative(req);
     ++own.force_evaluations;
     cache_valid = remember;
     if (remember) {
@@ -279,14 +335,15 @@ struct ArkodeStepper::Impl {
                                         bool* filled = nullptr) {
     const std::size_t m = size();
     ForceRequest req;
-    hook_derivative(req, d);
-    if (filled) *filled = d != nullptr;
     req.form = ShearForm::rate;
     req.shear_displacement_m = k ? Y + 6 * n : nullptr;
     req.load_scale = load_scale(time);
     req.record_normal_force = false;
     req.project_shear = true;
+    hook_derivative(req, d);
+    if (filled) *filled = d != nullptr;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
+    finish_derivative(req);
     ++own.force_evaluations;
     copy_state(Y, m, fused_from);
     fused_valid = true;
@@ -313,7 +370,7 @@ struct ArkodeStepper::Impl {
     bool filled = false;
     const ForceResult& r = end_state ? evaluate_projected(time, Y, &d, &filled)
                                      : evaluate(time, Y, at_step_end && !fused_projection, &d, &filled);
-    if (!filled) body_derivative(&d, r.generalized_force.data(), 0, n, 0);
+    if (!filled) derivative_of(d, r.generalized_force.data(), 0, n);
     const double* rate = r.shear_rate_m_s.data();
     double* Du = D + 6 * n;
     const auto slots = static_cast<std::ptrdiff_t>(k);

@@ -157,8 +157,7 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
 
 }  // namespace
 
-void central_difference_bodies(void* input, const double* f, std::size_t begin, std::size_t end,
-                               std::size_t part) {
+void central_difference_bodies(void* input, double* f, std::size_t begin, std::size_t end, std::size_t part) {
   const BodyPassInput& in = *static_cast<const BodyPassInput*>(input);
   BodyPassSums& s = in.parts[part];
   // One instantiation per combination (the start always books a full row).

@@ -78,7 +78,7 @@ struct BodyPassInput {
 };
 
 // ForceRequest::body_hook's function, context a BodyPassInput.
-void central_difference_bodies(void* input, const double* contact_force, std::size_t begin, std::size_t end,
+void central_difference_bodies(void* input, double* contact_force, std::size_t begin, std::size_t end,
                                std::size_t part);
 
 }  // namespace dem2d

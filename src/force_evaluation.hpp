@@ -31,8 +31,9 @@ enum class ShearForm { increment, rate };
 // the thread's index (< omp_get_max_threads()). Per-part sums are then deterministic for a fixed thread
 // count.
 struct BodyForceHook {
-  void (*run)(void* context, const double* contact_force, std::size_t begin, std::size_t end,
-              std::size_t part) = nullptr;
+  // force: the pass's generalized force (contact forces of the chunk final); the hook may add the loads
+  // into it.
+  void (*run)(void* context, double* force, std::size_t begin, std::size_t end, std::size_t part) = nullptr;
   void* context = nullptr;
   // Instead: the pass adds gravity and loads as without a hook (generalized_force and external_power_w
   // as usual), and each chunk is handed to the hook after that (the ARKODE adapter's derivative).
