@@ -76,8 +76,9 @@ void check_arkode_choice(const StepperChoice& c) {
 
 // ---------------------------------------------------------------------------------------------
 
-// Whole-state copies and comparisons of the adapter (a few per step), in the threads of the threaded
-// force pass on long states: element-wise, so the same result for every thread count.
+// Whole-state copies of the adapter (a few per step), in the threads of the threaded force pass on long
+// states (element-wise, so the same result for every thread count); comparisons stop at the first
+// difference, which is usually the first element (a stage state against the cached one).
 namespace {
 bool threaded_length(std::size_t m) {
   return m >= 32768 && force_pass_options().threaded && omp_get_max_threads() > 1;
@@ -85,17 +86,15 @@ bool threaded_length(std::size_t m) {
 void copy_state(const double* from, std::size_t m, std::vector<double>& to) {
   to.resize(m);
   double* out = to.data();
+  if (!threaded_length(m)) {
+    std::copy(from, from + m, out);
+    return;
+  }
   const auto len = static_cast<std::ptrdiff_t>(m);
-#pragma omp parallel for schedule(static) if (threaded_length(m))
+#pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < len; ++i) out[i] = from[i];
 }
-bool same_state(const double* a, const double* b, std::size_t m) {
-  const auto len = static_cast<std::ptrdiff_t>(m);
-  int differ = 0;
-#pragma omp parallel for schedule(static) reduction(| : differ) if (threaded_length(m))
-  for (std::ptrdiff_t i = 0; i < len; ++i) differ |= a[i] == b[i] ? 0 : 1;
-  return differ == 0;
-}
+bool same_state(const double* a, const double* b, std::size_t m) { return std::equal(a, a + m, b); }
 }  // namespace
 
 struct ArkodeStepper::Impl {
