@@ -70,6 +70,30 @@ Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t pri
   return box;
 }
 
+bool box_near_wall(const Domain& d, const Aabb& box, std::uint32_t wall, double margin_m) {
+  switch (wall) {
+    case 0:
+      return box.lo.x <= d.xmin_m + margin_m;
+    case 1:
+      return box.hi.x >= d.xmax_m - margin_m;
+    case 2:
+      return box.lo.y <= d.ymin_m + margin_m;
+    default:
+      return box.hi.y >= d.ymax_m - margin_m;
+  }
+}
+
+void set_pair_damping(const Material& m, ContactSlot& slot) {
+  slot.normal_damping_n_s_m =
+      m.normal_damping_ratio >= 0.0
+          ? dashpot_from_ratio(m.normal_damping_ratio, slot.effective_mass_kg, m.normal_stiffness_n_m)
+          : m.normal_damping_n_s_m;
+  slot.shear_damping_n_s_m =
+      m.shear_damping_ratio >= 0.0
+          ? dashpot_from_ratio(m.shear_damping_ratio, slot.effective_mass_kg, m.shear_stiffness_n_m)
+          : m.shear_damping_n_s_m;
+}
+
 bool ContactList::rebuild_test_ready(const Scene& scene, std::size_t body_count) const {
   if (reference_position_.size() != 3 * body_count) return false;
   if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size() ||
@@ -141,18 +165,9 @@ void ContactList::build(const Scene& scene, const StateView& state,
     pairs_.erase(std::remove_if(pairs_.begin(), pairs_.end(), far_circles), pairs_.end());
   }
 
-  const Material& m = scene.material;
   auto damping_of = [&](std::uint32_t a, std::uint32_t b, ContactSlot& slot) {
     slot.effective_mass_kg = effective_mass(scene, a, b);
-    if (b == kWallBody) return;  // walls: frictionless, undamped
-    slot.normal_damping_n_s_m =
-        m.normal_damping_ratio >= 0.0
-            ? dashpot_from_ratio(m.normal_damping_ratio, slot.effective_mass_kg, m.normal_stiffness_n_m)
-            : m.normal_damping_n_s_m;
-    slot.shear_damping_n_s_m =
-        m.shear_damping_ratio >= 0.0
-            ? dashpot_from_ratio(m.shear_damping_ratio, slot.effective_mass_kg, m.shear_stiffness_n_m)
-            : m.shear_damping_n_s_m;
+    if (b != kWallBody) set_pair_damping(scene.material, slot);  // walls: frictionless, undamped
   };
 
   // Slots in key order without a sort (and without the sort's buffer): the pairs come sorted by
@@ -160,19 +175,8 @@ void ContactList::build(const Scene& scene, const StateView& state,
   // its pair slots. When primitives are numbered in (body, shape) order, as Scene::finalize numbers
   // them, that is key order; otherwise an in-place sort restores it (keys are unique, so any sort
   // gives the same order).
-  const Domain& d = scene.domain;
   auto wall_near = [&](std::uint32_t p, std::uint32_t w) {
-    const Aabb& box = boxes_[p];
-    switch (w) {
-      case 0:
-        return box.lo.x <= d.xmin_m + margin;
-      case 1:
-        return box.hi.x >= d.xmax_m - margin;
-      case 2:
-        return box.lo.y <= d.ymin_m + margin;
-      default:
-        return box.hi.y >= d.ymax_m - margin;
-    }
+    return box_near_wall(scene.domain, boxes_[p], w, margin);
   };
   // Exact slot count first, so the vector is allocated once.
   std::size_t total = 0;

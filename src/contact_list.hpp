@@ -179,6 +179,11 @@ void remap_slots_in_place(std::vector<T>& values, const std::vector<std::int64_t
   values.resize(n);
 }
 
+// Whether a box reaches within margin of wall w of the domain (0 left, 1 right, 2 bottom, 3 top).
+bool box_near_wall(const Domain& d, const Aabb& box, std::uint32_t wall, double margin_m);
+// A pair slot's dashpots from its effective_mass_kg (material ratios, or the given coefficients).
+void set_pair_damping(const Material& m, ContactSlot& slot);
+
 // Default skin: a tenth of the smallest characteristic radius of the free bodies' primitives.
 double default_skin(const Scene& scene);
 

@@ -4,7 +4,6 @@
 // over ranges of discs when build_threads > 1 (each range counts its slots, then fills its part).
 #include <algorithm>
 
-#include "contact_law.hpp"
 #include "contact_list.hpp"
 #include "disc_pairs.hpp"
 
@@ -37,22 +36,10 @@ bool ContactList::build_disc_slots(const Scene& scene, const StateView& state) {
   }
   if (!find_disc_pairs(boxes_, disc_cell_start_, group_, pairs_, threads, &thread_pairs_)) return false;
 
-  const Material& m = scene.material;
   const double* mass = disc_mass_kg_.data();
   const std::uint8_t* fixed = disc_fixed_.data();
-  const Domain& d = scene.domain;
   const auto wall_near = [&](std::size_t p, std::uint32_t w) {
-    const Aabb& box = boxes_[p];
-    switch (w) {
-      case 0:
-        return box.lo.x <= d.xmin_m + margin;
-      case 1:
-        return box.hi.x >= d.xmax_m - margin;
-      case 2:
-        return box.lo.y <= d.ymin_m + margin;
-      default:
-        return box.hi.y >= d.ymax_m - margin;
-    }
+    return box_near_wall(scene.domain, boxes_[p], w, margin);
   };
   // effective_mass() and the generic build's damping_of().
   const auto pair_slot = [&](std::uint32_t a, std::uint32_t b) {
@@ -63,14 +50,7 @@ bool ContactList::build_disc_slots(const Scene& scene, const StateView& state) {
     slot.effective_mass_kg = fixed[a]   ? mass[b]
                              : fixed[b] ? mass[a]
                                         : mass[a] * mass[b] / (mass[a] + mass[b]);
-    slot.normal_damping_n_s_m =
-        m.normal_damping_ratio >= 0.0
-            ? dashpot_from_ratio(m.normal_damping_ratio, slot.effective_mass_kg, m.normal_stiffness_n_m)
-            : m.normal_damping_n_s_m;
-    slot.shear_damping_n_s_m =
-        m.shear_damping_ratio >= 0.0
-            ? dashpot_from_ratio(m.shear_damping_ratio, slot.effective_mass_kg, m.shear_stiffness_n_m)
-            : m.shear_damping_n_s_m;
+    set_pair_damping(scene.material, slot);
     return slot;
   };
   const auto wall_slot = [&](std::uint32_t p, std::uint32_t w) {

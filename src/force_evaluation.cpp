@@ -656,27 +656,9 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       const std::size_t body_end = n * (t + 1) / tn;
       for (std::size_t chunk = n * t / tn; chunk < body_end; chunk += kBodyChunk) {
         const std::size_t chunk_end = std::min(body_end, chunk + kBodyChunk);
-        for (std::size_t i = chunk; i < chunk_end; ++i) {
-          double fx = 0.0, fy = 0.0, tz = 0.0;
-          for (std::uint32_t e = ws.gather_start[i]; e < ws.gather_start[i + 1]; ++e) {
-            const std::uint32_t entry = ws.gather_entry[e];
-            const std::uint32_t slot = entry >> 1;
-            if (!active[slot]) continue;
-            const SlotForce& sl = sf[slot];
-            if (entry & 1U) {
-              fx += sl.force_on_b.x;
-              fy += sl.force_on_b.y;
-              tz += sl.torque_b;
-            } else {
-              fx -= sl.force_on_b.x;
-              fy -= sl.force_on_b.y;
-              tz -= sl.torque_a;
-            }
-          }
-          f[3 * i] = fx;
-          f[3 * i + 1] = fy;
-          f[3 * i + 2] = tz;
-        }
+        for (std::size_t i = chunk; i < chunk_end; ++i)
+          sum_slot_forces(ws.gather_entry.data() + ws.gather_start[i],
+                          ws.gather_entry.data() + ws.gather_start[i + 1], sf, active, f + 3 * i);
         finish_bodies(scene, state, request, f, chunk, chunk_end, t, body_parts[t]);
       }
     }

@@ -76,25 +76,9 @@ void gather_boundary_bodies(const OwnerPartition& p, std::size_t t, double* f) {
     const std::size_t g = static_cast<std::size_t>(it - p.gathered_body.begin());
     const std::size_t i = *it;
     // Body i's contact forces in slot order, as the serial pass sums them.
-    double fx = 0.0, fy = 0.0, tz = 0.0;
-    for (std::uint32_t e = p.gathered_start[g]; e < p.gathered_start[g + 1]; ++e) {
-      const std::uint32_t entry = p.gathered_entry[e];
-      const std::uint32_t pos = entry >> 1;
-      if (!p.boundary_active[pos]) continue;
-      const SlotForce& sl = p.boundary_force[pos];
-      if (entry & 1U) {
-        fx += sl.force_on_b.x;
-        fy += sl.force_on_b.y;
-        tz += sl.torque_b;
-      } else {
-        fx -= sl.force_on_b.x;
-        fy -= sl.force_on_b.y;
-        tz -= sl.torque_a;
-      }
-    }
-    f[3 * i] = fx;
-    f[3 * i + 1] = fy;
-    f[3 * i + 2] = tz;
+    sum_slot_forces(p.gathered_entry.data() + p.gathered_start[g],
+                    p.gathered_entry.data() + p.gathered_start[g + 1], p.boundary_force.data(),
+                    p.boundary_active.data(), f + 3 * i);
   }
 }
 

@@ -25,6 +25,30 @@ struct SlotForce {
   double torque_b = 0.0;  // cross(rb, force_on_b), added to B
 };
 
+// One body's contact force from its stored slot forces, in the order of its entries (2 position + 1 if
+// the body is B; inactive entries skipped), into f[0..2]: the sums of the serial pass, in slot order.
+inline void sum_slot_forces(const std::uint32_t* entry, const std::uint32_t* entry_end,
+                            const SlotForce* force, const std::uint8_t* active, double* f) {
+  double fx = 0.0, fy = 0.0, tz = 0.0;
+  for (; entry != entry_end; ++entry) {
+    const std::uint32_t pos = *entry >> 1;
+    if (!active[pos]) continue;
+    const SlotForce& sl = force[pos];
+    if (*entry & 1U) {
+      fx += sl.force_on_b.x;
+      fy += sl.force_on_b.y;
+      tz += sl.torque_b;
+    } else {
+      fx -= sl.force_on_b.x;
+      fy -= sl.force_on_b.y;
+      tz -= sl.torque_a;
+    }
+  }
+  f[0] = fx;
+  f[1] = fy;
+  f[2] = tz;
+}
+
 // What a thread's slot loop needs to scatter in owner mode.
 struct BoundaryScatter {
   const std::uint8_t* gathered = nullptr;  // per body: 1 when summed after the barrier
