@@ -136,19 +136,21 @@ bool CentralDifference::kick_drift() {
   const double dt = settings_.dt_s;
   const bool ready = list_.rebuild_test_ready(scene_, n);
   const ContactList::RebuildTest test = list_.rebuild_test();
-  const auto bodies = static_cast<std::ptrdiff_t>(n);
+  constexpr std::size_t kChunk = 512;  // bodies: the drift, then the test while x is in cache
+  const auto chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
   int moved = 0;
-  // The drift and the rebuild test in one pass over the bodies.
+  // The drift and the rebuild test in one pass over the bodies, each as a loop the compiler vectorises.
 #pragma omp parallel for schedule(static) reduction(| : moved) if (threaded())
-  for (std::ptrdiff_t i = 0; i < bodies; ++i) {
-    const double v0 = vn[3 * i], v1 = vn[3 * i + 1], v2 = vn[3 * i + 2];
-    v[3 * i] = v0;
-    v[3 * i + 1] = v1;
-    v[3 * i + 2] = v2;
-    x[3 * i] += dt * v0;
-    x[3 * i + 1] += dt * v1;
-    x[3 * i + 2] += dt * v2;
-    moved |= ready && test.moved(x, static_cast<std::size_t>(i)) ? 1 : 0;
+  for (std::ptrdiff_t c = 0; c < chunks; ++c) {
+    const std::size_t begin = static_cast<std::size_t>(c) * kChunk, end = std::min(n, begin + kChunk);
+    for (std::size_t k = 3 * begin; k < 3 * end; ++k) {
+      v[k] = vn[k];
+      x[k] += dt * vn[k];
+    }
+    if (!ready) continue;
+    int chunk_moved = 0;
+    for (std::size_t i = begin; i < end; ++i) chunk_moved |= test.moved(x, i) ? 1 : 0;
+    moved |= chunk_moved;
   }
   ++step_;
   return !ready || moved != 0;

@@ -70,30 +70,6 @@ Aabb primitive_box(const Scene& scene, const StateView& state, std::uint32_t pri
   return box;
 }
 
-bool box_near_wall(const Domain& d, const Aabb& box, std::uint32_t wall, double margin_m) {
-  switch (wall) {
-    case 0:
-      return box.lo.x <= d.xmin_m + margin_m;
-    case 1:
-      return box.hi.x >= d.xmax_m - margin_m;
-    case 2:
-      return box.lo.y <= d.ymin_m + margin_m;
-    default:
-      return box.hi.y >= d.ymax_m - margin_m;
-  }
-}
-
-void set_pair_damping(const Material& m, ContactSlot& slot) {
-  slot.normal_damping_n_s_m =
-      m.normal_damping_ratio >= 0.0
-          ? dashpot_from_ratio(m.normal_damping_ratio, slot.effective_mass_kg, m.normal_stiffness_n_m)
-          : m.normal_damping_n_s_m;
-  slot.shear_damping_n_s_m =
-      m.shear_damping_ratio >= 0.0
-          ? dashpot_from_ratio(m.shear_damping_ratio, slot.effective_mass_kg, m.shear_stiffness_n_m)
-          : m.shear_damping_n_s_m;
-}
-
 bool ContactList::rebuild_test_ready(const Scene& scene, std::size_t body_count) const {
   if (reference_position_.size() != 3 * body_count) return false;
   if (arm_scene_ != &scene || rotation_arm_m_.size() != scene.bodies.size() ||

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cell_grid.hpp"
+#include "contact_law.hpp"
 #include "scene.hpp"
 #include "state_layout.hpp"
 
@@ -180,9 +181,30 @@ void remap_slots_in_place(std::vector<T>& values, const std::vector<std::int64_t
 }
 
 // Whether a box reaches within margin of wall w of the domain (0 left, 1 right, 2 bottom, 3 top).
-bool box_near_wall(const Domain& d, const Aabb& box, std::uint32_t wall, double margin_m);
+inline bool box_near_wall(const Domain& d, const Aabb& box, std::uint32_t wall, double margin_m) {
+  switch (wall) {
+    case 0:
+      return box.lo.x <= d.xmin_m + margin_m;
+    case 1:
+      return box.hi.x >= d.xmax_m - margin_m;
+    case 2:
+      return box.lo.y <= d.ymin_m + margin_m;
+    default:
+      return box.hi.y >= d.ymax_m - margin_m;
+  }
+}
+
 // A pair slot's dashpots from its effective_mass_kg (material ratios, or the given coefficients).
-void set_pair_damping(const Material& m, ContactSlot& slot);
+inline void set_pair_damping(const Material& m, ContactSlot& slot) {
+  slot.normal_damping_n_s_m =
+      m.normal_damping_ratio >= 0.0
+          ? dashpot_from_ratio(m.normal_damping_ratio, slot.effective_mass_kg, m.normal_stiffness_n_m)
+          : m.normal_damping_n_s_m;
+  slot.shear_damping_n_s_m =
+      m.shear_damping_ratio >= 0.0
+          ? dashpot_from_ratio(m.shear_damping_ratio, slot.effective_mass_kg, m.shear_stiffness_n_m)
+          : m.shear_damping_n_s_m;
+}
 
 // Default skin: a tenth of the smallest characteristic radius of the free bodies' primitives.
 double default_skin(const Scene& scene);
