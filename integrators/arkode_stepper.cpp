@@ -20,6 +20,7 @@
 #include "butcher_tables.hpp"
 #include "central_difference_bodies.hpp"
 #include "narrow_phase.hpp"
+#include "parallel_for.hpp"
 
 namespace dem2d {
 
@@ -372,9 +373,8 @@ struct ArkodeStepper::Impl {
     if (!filled) derivative_of(d, r.generalized_force.data(), 0, n);
     const double* rate = r.shear_rate_m_s.data();
     double* Du = D + 6 * n;
-    const auto slots = static_cast<std::ptrdiff_t>(k);
-#pragma omp parallel for schedule(static) if (k >= 32768 && force_pass_options().threaded)
-    for (std::ptrdiff_t j = 0; j < slots; ++j) Du[j] = rate[j];
+    parallel_for(static_cast<std::ptrdiff_t>(k), threaded_length(k),
+                 [=](std::ptrdiff_t j) { Du[j] = rate[j]; });
     D[6 * n + k] = r.damping_power_w;
     D[6 * n + k + 1] = r.slip_power_w;
     D[6 * n + k + 2] = r.external_power_w;

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "force_evaluation.hpp"
+#include "parallel_for.hpp"
 
 namespace dem2d {
 
@@ -40,14 +41,11 @@ void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
   const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
   const bool par = threaded(n);
   if (!unit && a == b) {
-#pragma omp parallel for schedule(static) if (par)
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
+    parallel_for(n, par, [=](sunindextype i) { zd[i] = a * (xd[i] + yd[i]); });
   } else if (!unit && a == -b) {
-#pragma omp parallel for schedule(static) if (par)
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
+    parallel_for(n, par, [=](sunindextype i) { zd[i] = a * (xd[i] - yd[i]); });
   } else {
-#pragma omp parallel for schedule(static) if (par)
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+    parallel_for(n, par, [=](sunindextype i) { zd[i] = a * xd[i] + b * yd[i]; });
   }
 }
 
@@ -76,15 +74,19 @@ void scale(realtype c, N_Vector x, N_Vector z) {
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
-  const bool par = threaded(n);
-  if (c == 1.0) {
-    if (zd == xd) return;
-#pragma omp parallel for schedule(static) if (par)
-    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i];
+  if (!threaded(n)) {
+    if (c == 1.0) {
+      if (zd != xd) std::copy(xd, xd + n, zd);
+      return;
+    }
+    for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
     return;
   }
-#pragma omp parallel for schedule(static) if (par)
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
+  if (c == 1.0) {
+    if (zd != xd) parallel_for(n, true, [=](sunindextype i) { zd[i] = xd[i]; });
+    return;
+  }
+  parallel_for(n, true, [=](sunindextype i) { zd[i] = c * xd[i]; });
 }
 
 void absolute(N_Vector x, N_Vector z) {
@@ -226,8 +228,8 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
     return 0;
   }
   constexpr sunindextype kBlock = 512;
-#pragma omp parallel for schedule(static) if (threaded(n))
-  for (sunindextype begin = 0; begin < n; begin += kBlock) {
+  parallel_for((n + kBlock - 1) / kBlock, threaded(n), [&](sunindextype block) {
+    const sunindextype begin = block * kBlock;
     const sunindextype end = std::min(n, begin + kBlock);
     realtype* __restrict zb = zd + begin;
     const sunindextype len = end - begin;
@@ -238,7 +240,7 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
       const realtype* __restrict xj = kept_x[j] + begin;
       for (sunindextype i = 0; i < len; ++i) zb[i] += cj * xj[i];
     }
-  }
+  });
   return 0;
 }
 
@@ -250,8 +252,7 @@ int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z)
     const realtype* yd = data(Y[j]);
     realtype* zd = data(Z[j]);
     const realtype aj = a[j];
-#pragma omp parallel for schedule(static) if (threaded(n))
-    for (sunindextype i = 0; i < n; ++i) zd[i] = aj * xd[i] + yd[i];
+    parallel_for(n, threaded(n), [=](sunindextype i) { zd[i] = aj * xd[i] + yd[i]; });
   }
   return 0;
 }

@@ -27,7 +27,11 @@ void check_row(const LedgerRow& row, const Scene& scene) {
 
 CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& initial,
                                      const CentralDifferenceSettings& settings)
-    : scene_(scene), settings_(settings), state_(initial), table_(scene) {
+    : scene_(scene),
+      settings_(settings),
+      state_(initial),
+      table_(scene),
+      plain_discs_(is_plain_disc_scene(scene)) {
   list_.skin_m = settings_.skin_m > 0.0 ? settings_.skin_m : default_skin(scene_);
   const std::size_t n = state_.body_count;
   velocity_next_.assign(3 * n, 0.0);
@@ -71,7 +75,9 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
   req.form = ShearForm::increment;
   req.dt_s = startup ? 0.0 : dt;
   req.history = history_.empty() ? nullptr : history_.data();
-  req.history_in_place = history_.empty() ? nullptr : history_.data();  // committed by the pass
+  // Plain discs: committed by the pass, in place. Other scenes take the generic pass, which writes a new
+  // array (swapped in below; in place it would copy).
+  if (plain_discs_) req.history_in_place = history_.empty() ? nullptr : history_.data();
   req.load_scale = load_scale(time);
   req.record_normal_force = false;  // not used here: no per-slot force array
   // The extrapolated dashpot velocity v_{n-1/2} + dt a_{n-1} / 2 was written by the last step's body pass.
@@ -101,6 +107,7 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
   evaluate_forces(scene_, view, list_, req, workspace_, result_);
   ++evaluations_;
   restored_acceleration_.clear();
+  if (!plain_discs_) history_.swap(result_.new_history);
   load_scale_ = req.load_scale;
 
   damping_j_ += result_.damping_increment_j;
@@ -138,19 +145,24 @@ bool CentralDifference::kick_drift() {
   const ContactList::RebuildTest test = list_.rebuild_test();
   constexpr std::size_t kChunk = 512;  // bodies: the drift, then the test while x is in cache
   const auto chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
-  int moved = 0;
   // The drift and the rebuild test in one pass over the bodies, each as a loop the compiler vectorises.
-#pragma omp parallel for schedule(static) reduction(| : moved) if (threaded())
-  for (std::ptrdiff_t c = 0; c < chunks; ++c) {
+  const auto chunk = [&](std::ptrdiff_t c) {
     const std::size_t begin = static_cast<std::size_t>(c) * kChunk, end = std::min(n, begin + kChunk);
     for (std::size_t k = 3 * begin; k < 3 * end; ++k) {
       v[k] = vn[k];
       x[k] += dt * vn[k];
     }
-    if (!ready) continue;
     int chunk_moved = 0;
-    for (std::size_t i = begin; i < end; ++i) chunk_moved |= test.moved(x, i) ? 1 : 0;
-    moved |= chunk_moved;
+    if (ready)
+      for (std::size_t i = begin; i < end; ++i) chunk_moved |= test.moved(x, i) ? 1 : 0;
+    return chunk_moved;
+  };
+  int moved = 0;
+  if (threaded()) {
+#pragma omp parallel for schedule(static) reduction(| : moved)
+    for (std::ptrdiff_t c = 0; c < chunks; ++c) moved |= chunk(c);
+  } else {
+    for (std::ptrdiff_t c = 0; c < chunks; ++c) moved |= chunk(c);
   }
   ++step_;
   return !ready || moved != 0;

@@ -86,6 +86,7 @@ class CentralDifference : public Stepper {
   CentralDifferenceSettings settings_;
   BodyStateArray state_;  // x_n and v_{n-1/2}
   BodyDynamicsTable table_;
+  bool plain_discs_ = false;  // is_plain_disc_scene(): history committed in place by the disc kernels
   std::vector<double> velocity_next_;     // v_{n+1/2}
   std::vector<double> dashpot_velocity_;  // extrapolated dashpot: v_{n+1/2} + dt a_n / 2 for the next step
   // External generalized force at n-1 (loads; minus contact force on movers), 3 per special body of

@@ -8,6 +8,7 @@
 #include "contact_law.hpp"
 #include "disc_pairs.hpp"
 #include "narrow_phase.hpp"
+#include "parallel_for.hpp"
 
 namespace dem2d {
 
@@ -91,9 +92,13 @@ bool ContactList::needs_rebuild(const Scene& scene, const StateView& state, bool
   if (!rebuild_test_ready(scene, state.body_count)) return true;
   const auto n = static_cast<std::ptrdiff_t>(state.body_count);
   const RebuildTest test = rebuild_test();
+  if (!threaded) {
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      if (test.moved(state.position, static_cast<std::size_t>(i))) return true;
+    return false;
+  }
   int moved_any = 0;
-  // No early exit: between rebuilds every body is tested anyway, and the loop stays branch-free.
-#pragma omp parallel for schedule(static) reduction(| : moved_any) if (threaded)
+#pragma omp parallel for schedule(static) reduction(| : moved_any)
   for (std::ptrdiff_t i = 0; i < n; ++i)
     moved_any |= test.moved(state.position, static_cast<std::size_t>(i)) ? 1 : 0;
   return moved_any != 0;
@@ -107,9 +112,8 @@ void ContactList::build(const Scene& scene, const StateView& state,
   // fresh allocation (at N = 1e6 the page faults took a tenth of the run; studies/bench/RESULTS.md).
   std::vector<ContactKey>& old = old_keys_;
   old.resize(slots.size());
-  const auto n_old = static_cast<std::ptrdiff_t>(slots.size());
-#pragma omp parallel for schedule(static) if (build_threads > 1) num_threads(build_threads)
-  for (std::ptrdiff_t k = 0; k < n_old; ++k) old[k] = slots[k].key;
+  parallel_for(static_cast<std::ptrdiff_t>(slots.size()), build_threads > 1,
+               [&](std::ptrdiff_t k) { old[k] = slots[k].key; });
   if (plain_scene_ != &scene || plain_count_ != scene.primitives.size()) {
     plain_scene_ = &scene;
     plain_count_ = scene.primitives.size();
