@@ -17,8 +17,8 @@
 
 #include "arkode_tables.hpp"
 #include "arkode_vector_ops.hpp"
+#include "body_dynamics.hpp"
 #include "butcher_tables.hpp"
-#include "central_difference_bodies.hpp"
 #include "narrow_phase.hpp"
 #include "parallel_for.hpp"
 
@@ -81,9 +81,7 @@ void check_arkode_choice(const StepperChoice& c) {
 // states (element-wise, so the same result for every thread count); comparisons stop at the first
 // difference, which is usually the first element (a stage state against the cached one).
 namespace {
-bool threaded_length(std::size_t m) {
-  return m >= 32768 && force_pass_options().threaded && omp_get_max_threads() > 1;
-}
+bool threaded_length(std::size_t m) { return loop_threaded(m, kMinParallelElements); }
 void copy_state(const double* from, std::size_t m, std::vector<double>& to) {
   to.resize(m);
   double* out = to.data();
@@ -110,7 +108,7 @@ struct ArkodeStepper::Impl {
 
   const Scene& scene;
   StepperChoice choice;
-  BodyDynamicsTable bodies;  // mass properties, compact (central_difference_bodies.hpp)
+  BodyDynamicsTable bodies;  // mass properties, compact (body_dynamics.hpp)
   std::size_t n = 0;         // bodies
   std::size_t k = 0;         // contact slots
 
@@ -215,7 +213,7 @@ struct ArkodeStepper::Impl {
     double* power_parts = nullptr;  // per part: the external power of its bodies
   };
   // In the pass: the loads first, the same operations as add_body_loads() of force_evaluation.cpp (a body
-  // without load gets m g + s 0 and no power term, s 0 being +-0), from the compact table.
+  // without load gets m g + s 0), from the compact table.
   static void loads_and_derivative(void* context, double* f, std::size_t begin, std::size_t end,
                                    std::size_t part) {
     const Derivative& d = *static_cast<const Derivative*>(context);
@@ -232,6 +230,9 @@ struct ArkodeStepper::Impl {
         f[3 * i] += m * g.x + zero_load;
         f[3 * i + 1] += m * g.y + zero_load;
         f[3 * i + 2] += zero_load;
+        // Its power term s 0 . v is +-0, which leaves the sum as it is, unless s is not finite.
+        if (zero_load != 0.0)
+          power += zero_load * v[3 * i] + zero_load * v[3 * i + 1] + zero_load * v[3 * i + 2];
         continue;
       }
       const Body& body = s.scene.bodies[i];
@@ -248,10 +249,7 @@ struct ArkodeStepper::Impl {
       power += load.x * v[3 * i] + load.y * v[3 * i + 1] + torque * v[3 * i + 2];
     }
     d.power_parts[part] = power;
-    body_derivative(context, f, begin, end, part);
-  }
-  static void body_derivative(void* context, double* f, std::size_t begin, std::size_t end, std::size_t) {
-    derivative_of(*static_cast<const Derivative*>(context), f, begin, end);
+    derivative_of(d, f, begin, end);
   }
   static void derivative_of(const Derivative& d, const double* f, std::size_t begin, std::size_t end) {
     const Impl& s = *d.self;
@@ -279,18 +277,12 @@ struct ArkodeStepper::Impl {
       dv[2] = inertia > 0.0 ? f[3 * i + 2] / inertia : 0.0;
     }
   }
-  // Derivative to fill in the evaluation, or null (then the pass adds the loads itself). With a load
-  // scale that is not finite, s 0 is not +-0: the pass's own loads then.
+  // Derivative to fill in the evaluation, or null (then the pass adds the loads itself).
   std::vector<double> power_parts;
   void hook_derivative(ForceRequest& req, Derivative* d) {
     if (!d) return;
     d->load_scale = req.load_scale;
     req.body_hook.context = d;
-    if (!std::isfinite(req.load_scale)) {
-      req.body_hook.run = &Impl::body_derivative;
-      req.body_hook.after_loads = true;
-      return;
-    }
     power_parts.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), 0.0);
     d->power_parts = power_parts.data();
     req.body_hook.run = &Impl::loads_and_derivative;
@@ -521,7 +513,7 @@ struct ArkodeStepper::Impl {
   // Contact list rebuild and ERKStepResize (arkode_stepper.hpp, 2).
   void rebuild_if_needed(bool force) {
     const StateView view{position(), velocity(), n};
-    const bool threaded = force_pass_options().threaded && omp_get_max_threads() > 1 && n >= 4096;
+    const bool threaded = loop_threaded(n, kMinParallelBodies);
     if (!force && !list.needs_rebuild(scene, view, threaded)) return;
     list.build_threads = threaded ? omp_get_max_threads() : 1;
     const std::vector<ContactSlot> old_slots = list.slots;

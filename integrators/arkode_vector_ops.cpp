@@ -2,7 +2,6 @@
 #include "arkode_vector_ops.hpp"
 
 #include <nvector/nvector_serial.h>
-#include <omp.h>
 #include <sundials/sundials_context.h>
 
 #include <algorithm>
@@ -25,9 +24,8 @@ inline realtype* data(N_Vector v) { return NV_DATA_S(v); }
 // The element-wise operations below (not the reductions, whose sums would then depend on the thread
 // count) run in OpenMP threads with the threaded force pass, on long vectors: each element is computed
 // as serially, so the bits do not depend on the thread count.
-constexpr sunindextype kMinParallelLength = 32768;
 inline bool threaded(sunindextype n) {
-  return n >= kMinParallelLength && force_pass_options().threaded && omp_get_max_threads() > 1;
+  return loop_threaded(static_cast<std::size_t>(n), kMinParallelElements);
 }
 
 // z = a x + b y. NVECTOR_SERIAL forms a (x + y) when a == b and a (x - y) when a == -b (unless a or b

@@ -55,10 +55,7 @@ double CentralDifference::load_scale(double time_s) const {
   return settings_.load_scale ? settings_.load_scale(settings_.load_context, time_s) : 1.0;
 }
 
-bool CentralDifference::threaded() const {
-  return force_pass_options().threaded && omp_get_max_threads() > 1 &&
-         state_.body_count >= kMinParallelBodies;
-}
+bool CentralDifference::threaded() const { return loop_threaded(state_.body_count, kMinParallelBodies); }
 
 void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
   const StateView view = state_.view();

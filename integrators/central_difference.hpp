@@ -77,10 +77,8 @@ class CentralDifference : public Stepper {
   // x_{n+1} = x_n + dt v_{n+1/2}; returns whether the contact list must be rebuilt there.
   bool kick_drift();
   double load_scale(double time_s) const;
-  // Whether the body loops run threaded: with the threaded force pass (ForcePassOptions::threaded) and
-  // at least kMinParallelBodies bodies.
+  // Whether the body loops run threaded (loop_threaded(), force_evaluation.hpp).
   bool threaded() const;
-  static constexpr std::size_t kMinParallelBodies = 4096;
 
   const Scene& scene_;
   CentralDifferenceSettings settings_;

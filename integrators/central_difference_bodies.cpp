@@ -4,29 +4,6 @@
 
 namespace dem2d {
 
-BodyDynamicsTable::BodyDynamicsTable(const Scene& scene) {
-  const std::size_t n = scene.bodies.size();
-  dynamics.resize(n);
-  kind.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Body& b = scene.bodies[i];
-    BodyDynamics& d = dynamics[i];
-    d.mass_kg = b.mass_kg;
-    d.inertia_kg_m2 = b.inertia_kg_m2;
-    d.inv_mass = 1.0 / b.mass_kg;
-    d.inv_inertia = b.inertia_kg_m2 > 0.0 ? 1.0 / b.inertia_kg_m2 : 0.0;
-    const bool loaded =
-        b.external_force_n.x != 0.0 || b.external_force_n.y != 0.0 || b.external_torque_n_m != 0.0;
-    kind[i] = b.fixed ? BodyKind::fixed : loaded ? BodyKind::loaded : BodyKind::free;
-    if (kind[i] != BodyKind::free) special.push_back(static_cast<std::uint32_t>(i));
-  }
-}
-
-std::size_t BodyDynamicsTable::special_index(std::size_t i) const {
-  const auto it = std::lower_bound(special.begin(), special.end(), i);
-  return it != special.end() && *it == i ? static_cast<std::size_t>(it - special.begin()) : special.size();
-}
-
 BodyForce total_body_force(const Scene& scene, const BodyDynamicsTable& table, const double* f, std::size_t i,
                            double load_scale) {
   const double m = table.dynamics[i].mass_kg;

@@ -16,29 +16,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "body_dynamics.hpp"
 #include "energy_ledger.hpp"
 #include "scene.hpp"
 
 namespace dem2d {
-
-// What a body's update reads besides its state: mass properties and which update applies.
-struct BodyDynamics {
-  double mass_kg = 0.0;
-  double inertia_kg_m2 = 0.0;
-  double inv_mass = 0.0;     // 1 / mass
-  double inv_inertia = 0.0;  // 1 / inertia, 0 without rotational inertia
-};
-enum class BodyKind : std::uint8_t { free, loaded, fixed };
-
-// The scene's bodies in that form; special: the bodies that are not free-without-load, ascending.
-struct BodyDynamicsTable {
-  std::vector<BodyDynamics> dynamics;
-  std::vector<BodyKind> kind;
-  std::vector<std::uint32_t> special;
-  explicit BodyDynamicsTable(const Scene& scene);
-  // Position of body i in special, or special.size() when it is not there.
-  std::size_t special_index(std::size_t i) const;
-};
 
 // Total generalized force on free body i, F = F_contact + (m g + s L) (force_evaluation.cpp,
 // add_body_loads: the same operations), for load scale s.

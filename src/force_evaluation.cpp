@@ -384,8 +384,6 @@ void finish_bodies(const Scene& scene, const StateView& state, const ForceReques
   if (hook.run) {
     for (std::size_t b = begin; b < end; b += kBodyChunk) {
       const std::size_t chunk_end = std::min(end, b + kBodyChunk);
-      if (hook.after_loads)
-        for (std::size_t i = b; i < chunk_end; ++i) add_body_loads(scene, state, request, f, i, acc);
       hook.run(hook.context, f, b, chunk_end, part);
     }
     return;
@@ -434,6 +432,10 @@ void merge_into(ForceAccumulator& into, const ForceAccumulator& part) {
 
 void set_force_pass_options(const ForcePassOptions& options) { g_options = options; }
 ForcePassOptions force_pass_options() { return g_options; }
+
+bool loop_threaded(std::size_t count, std::size_t min_items) {
+  return count >= min_items && g_options.threaded && omp_get_max_threads() > 1;
+}
 
 // Whether every primitive is a circle centred on its body (cached per scene in the workspace).
 static void update_circle_cache(const Scene& scene, ForceWorkspace& ws) {

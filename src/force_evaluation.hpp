@@ -35,9 +35,6 @@ struct BodyForceHook {
   // into it.
   void (*run)(void* context, double* force, std::size_t begin, std::size_t end, std::size_t part) = nullptr;
   void* context = nullptr;
-  // Instead: the pass adds gravity and loads as without a hook (generalized_force and external_power_w
-  // as usual), and each chunk is handed to the hook after that (the ARKODE adapter's derivative).
-  bool after_loads = false;
 };
 
 struct ForceRequest {
@@ -207,6 +204,13 @@ struct ForcePassOptions {
 };
 void set_force_pass_options(const ForcePassOptions& options);
 ForcePassOptions force_pass_options();
+
+// Whether a stepper's own loop over count items runs in OpenMP threads: with the threaded pass, more
+// than one thread, and at least min_items (below that a region costs more than it saves). Bodies for
+// the per-body loops, state elements for ARKODE's vector operations and copies.
+inline constexpr std::size_t kMinParallelBodies = 4096;
+inline constexpr std::size_t kMinParallelElements = 32768;
+bool loop_threaded(std::size_t count, std::size_t min_items);
 
 void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,
                      const ForceRequest& request, ForceWorkspace& workspace, ForceResult& result);
