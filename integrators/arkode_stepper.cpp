@@ -130,16 +130,17 @@ struct ArkodeStepper::Impl {
 
   // Fixed steps on plain discs (shear_projection_in_pass): the evaluation at the step's end state also
   // applies the post-step Coulomb projection (ForceRequest::project_shear) and returns f at the projected
-  // state, which is what ARKODE must carry into the next step; the projection after the step then costs
-  // no evaluation of its own (the reset's f(t, y') is the cached one). The end state is the
-  // end_calls_expected-th evaluation at t + dt within a step: the stages with c = 1 come first, and the
-  // last of them is the end state for an FSAL table (butcher_tables.hpp), else ARKODE's own f(t_n+1,
-  // y_n+1) after the stages is. fused_from is the state that evaluation saw (before projection).
+  // state, which is what ARKODE must carry into the next step. The end state is the end_calls_expected-th
+  // evaluation at t + dt within a step: the stages with c = 1 come first, and the last of them is the
+  // end state for an FSAL table (butcher_tables.hpp), else ARKODE's own f(t_n+1, y_n+1) after the
+  // stages is. That evaluation leaves the state it saw in cache_y (fused_valid). ARKODE's step
+  // postprocessing (process_step(), called on y_n+1 before ARKODE stores it) then writes the projection
+  // into y_n+1 and cache_y, so the projection costs neither an evaluation nor an ERKStepReset, and
+  // ARKODE's next f(t, y') is the cached evaluation.
   bool fused_projection = false;
   int end_calls_expected = 0;
   int end_calls = 0;
   bool fused_valid = false;
-  std::vector<double> fused_from;
   long fused_misses = 0;  // steps whose end state was not the fused evaluation's (statistics)
 
   // Events: the contact branch of every slot (1 in contact, 0 apart), frozen over each step and
@@ -322,7 +323,7 @@ struct ArkodeStepper::Impl {
   }
 
   // The end state's evaluation with the projection in the pass (fused_projection): res becomes f at the
-  // projected state y', which is cached as such (y' = Y with u_s' and the released energy in D_s).
+  // projected state y' (Y with u_s' and the released energy in D_s), which process_step() then forms.
   const ForceResult& evaluate_projected(double time, const double* Y, Derivative* d = nullptr,
                                         bool* filled = nullptr) {
     const std::size_t m = size();
@@ -337,16 +338,31 @@ struct ArkodeStepper::Impl {
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     finish_derivative(req);
     ++own.force_evaluations;
-    copy_state(Y, m, fused_from);
-    fused_valid = true;
-    copy_state(Y, m, cache_y);
-    if (res.projection_changed) {
-      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
-      cache_y[6 * n + k + 1] += res.projection_released_j;
-    }
+    copy_state(Y, m, cache_y);  // before the projection: process_step() checks it and then applies it
     cache_t = time;
-    cache_valid = true;
+    cache_valid = false;
+    fused_valid = true;
     return res;
+  }
+
+  // ARKODE's step postprocessing (fused_projection): y = y_n+1 before ARKODE stores it. The projection of
+  // the end-state evaluation is written into y (and cache_y, which becomes f's state y'). If y is not the
+  // state that evaluation saw, it is evaluated with the projection here.
+  void process_step(double time, double* y_end) {
+    const std::size_t m = size();
+    if (!(fused_valid && same_state(y_end, cache_y.data(), m))) {
+      ++fused_misses;
+      evaluate_projected(time, y_end);
+    }
+    fused_valid = false;
+    if (res.projection_changed) {
+      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), y_end + 6 * n);
+      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
+      y_end[6 * n + k + 1] += res.projection_released_j;
+      cache_y[6 * n + k + 1] = y_end[6 * n + k + 1];
+      ++own.projections;
+    }
+    cache_valid = true;
   }
 
   void rhs(double time, const double* Y, double* D) {
@@ -460,26 +476,7 @@ struct ArkodeStepper::Impl {
   // Returns whether u_s changed.
   bool project() {
     if (k == 0) return false;
-    if (fused_projection) {
-      const bool seen = fused_valid && fused_from.size() == y_data.size() &&
-                        same_state(y_data.data(), fused_from.data(), y_data.size());
-      fused_valid = false;
-      if (!seen) {
-        // The step's end state was not the one evaluated with the projection (ARKODE hands back an
-        // interpolated y at a stop time for some tables): project as below, and reset in any case, since
-        // ARKODE's stored f(t, y) came from that evaluation.
-        ++fused_misses;
-        const bool changed = project_evaluated();
-        if (!changed) reset(t, "ERKStepReset (after a projected evaluation of another state)");
-        return changed;
-      }
-      if (!res.projection_changed) return false;
-      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), shear());
-      ledger()[1] += res.projection_released_j;
-      ++own.projections;
-      reset(t, "ERKStepReset (after the Coulomb projection)");  // its f(t, y') is the cached evaluation
-      return true;
-    }
+    if (fused_projection) return false;  // done in process_step()
     return project_evaluated();
   }
 
@@ -634,6 +631,10 @@ struct ArkodeStepper::Impl {
       }
     } else {
       t = tret;
+      // At a stop time ARKODE hands back its interpolant there, which is y_n+1 itself for every table
+      // here (its other coefficients are 0); should it not be, the state is ARKODE's y_n+1 = cache_y.
+      if (fused_projection && flag == ARK_TSTOP_RETURN && !same_state(y_data.data(), cache_y.data(), size()))
+        std::copy(cache_y.begin(), cache_y.end(), y_data.begin());
       if (pending_stop > 0.0 &&
           t >= pending_stop - 1e3 * std::numeric_limits<double>::epsilon() * std::abs(t))
         pending_stop = -1.0;
@@ -663,6 +664,10 @@ struct ArkodeStepper::Impl {
     end_calls_expected = at_end + (table->c[table->stages - 1] == 1.0 ? 0 : 1);
     // Not for first-order tables: ARKODE hands back a constant-interpolated y at each stop time there.
     fused_projection = !choice.adaptive && !choice.events && table->q > 1 && shear_projection_in_pass(scene);
+    if (fused_projection) {
+      check(ERKStepSetPostprocessStepFn(mem, &Impl::process_step_callback), "ERKStepSetPostprocessStepFn");
+      check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");  // also the postprocessing's data
+    }
     if (choice.adaptive) {
       check(ERKStepSStolerances(mem, choice.rtol, choice.atol), "ERKStepSStolerances");
       if (choice.max_step_s > 0.0) check(ERKStepSetMaxStep(mem, choice.max_step_s), "ERKStepSetMaxStep");
@@ -713,6 +718,18 @@ struct ArkodeStepper::Impl {
       self->callback_error = std::string("the right-hand side threw: ") + e.what();
     } catch (...) {
       self->callback_error = "the right-hand side threw an unknown exception";
+    }
+    return -1;
+  }
+  static int process_step_callback(sunrealtype time, N_Vector yv, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      self->process_step(time, N_VGetArrayPointer(yv));
+      return 0;
+    } catch (const std::exception& e) {
+      self->callback_error = std::string("the step postprocessing threw: ") + e.what();
+    } catch (...) {
+      self->callback_error = "the step postprocessing threw an unknown exception";
     }
     return -1;
   }

@@ -200,6 +200,24 @@ booleantype inverse_test(N_Vector x, N_Vector z) {
   return no_zero;
 }
 
+// One block of linear_combination(): z = c_0 x_0, then z += c_j x_j for j = 1 .. m - 1. With GCC on
+// x86-64 there is an AVX2 clone, picked at load time where the processor has it: four values per
+// instruction instead of two, and the same bits, since each value is still one multiply and one add in
+// the same order (AVX2 does not bring FMA, so nothing is contracted).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void combine_block(realtype* __restrict zb, sunindextype len, int m, const realtype* kept_c,
+                   const realtype* const* kept_x, sunindextype begin) {
+  const realtype* x0 = kept_x[0] + begin;  // may be z itself (element-wise, so in place is safe)
+  for (sunindextype i = 0; i < len; ++i) zb[i] = kept_c[0] * x0[i];
+  for (int j = 1; j < m; ++j) {
+    const realtype cj = kept_c[j];
+    const realtype* __restrict xj = kept_x[j] + begin;
+    for (sunindextype i = 0; i < len; ++i) zb[i] += cj * xj[i];
+  }
+}
+
 // z = sum_j c_j X_j over the terms with c_j != 0, left to right. A term X_j == z is taken first (the
 // in-place form of N_VLinearCombination_Serial, which requires it to be X_0). Blocks of kBlock values
 // keep the block of z in the L1 cache while each term is added to it.
@@ -229,15 +247,7 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   parallel_for((n + kBlock - 1) / kBlock, threaded(n), [&](sunindextype block) {
     const sunindextype begin = block * kBlock;
     const sunindextype end = std::min(n, begin + kBlock);
-    realtype* __restrict zb = zd + begin;
-    const sunindextype len = end - begin;
-    const realtype* x0 = kept_x[0] + begin;  // may be z itself (element-wise, so in place is safe)
-    for (sunindextype i = 0; i < len; ++i) zb[i] = kept_c[0] * x0[i];
-    for (int j = 1; j < m; ++j) {
-      const realtype cj = kept_c[j];
-      const realtype* __restrict xj = kept_x[j] + begin;
-      for (sunindextype i = 0; i < len; ++i) zb[i] += cj * xj[i];
-    }
+    combine_block(zd + begin, end - begin, m, kept_c, kept_x, begin);
   });
   return 0;
 }

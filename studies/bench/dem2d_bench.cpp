@@ -440,6 +440,7 @@ void run_arkode(const Bed& bed, long steps, double cd_seconds_per_step, int thre
   const long s = std::max(2L, steps / 4);
   double per_rhs = 0.0;
   std::string statistics;
+  std::uint64_t checksum = 0;         // of the final state's bits (the same in every repeat)
   for (int r = 0; r < repeat; ++r) {  // the fastest of the repeats
     std::unique_ptr<dem2d::Stepper> stepper;
     try {
@@ -456,14 +457,18 @@ void run_arkode(const Bed& bed, long steps, double cd_seconds_per_step, int thre
       const double this_rhs = seconds / (4.0 * static_cast<double>(s));
       if (r == 0 || this_rhs < per_rhs) per_rhs = this_rhs;
       statistics = stepper->statistics();
+      checksum = state_hash(stepper->synchronized_state());
     } catch (const std::exception& e) {
       std::printf("arkode: failed (%s)\n", e.what());
       return;
     }
   }
   std::printf(
-      "arkode classic-rk4    N=%-8zu ns/RHS=%.4g  RHS / central-difference step = %.3f  threads=%d  (%s)\n",
-      bed.state.body_count, 1e9 * per_rhs, per_rhs / cd_seconds_per_step, threads, statistics.c_str());
+      "arkode classic-rk4    N=%-8zu ns/RHS=%.4g  RHS / central-difference step = %.3f  threads=%d  "
+      "hash=%016llx"
+      "  (%s)\n",
+      bed.state.body_count, 1e9 * per_rhs, per_rhs / cd_seconds_per_step, threads,
+      static_cast<unsigned long long>(checksum), statistics.c_str());
   std::fflush(stdout);
 }
 
