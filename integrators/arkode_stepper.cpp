@@ -93,7 +93,30 @@ void copy_state(const double* from, std::size_t m, std::vector<double>& to) {
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < len; ++i) out[i] = from[i];
 }
-bool same_state(const double* a, const double* b, std::size_t m) { return std::equal(a, a + m, b); }
+bool same_state(const double* a, const double* b, std::size_t m) {
+  if (!threaded_length(m)) return std::equal(a, a + m, b);
+  constexpr std::size_t kBlock = 4096;
+  const auto blocks = static_cast<std::ptrdiff_t>((m + kBlock - 1) / kBlock);
+  int same = 1;  // && of the blocks: the same answer in any order
+#pragma omp parallel for schedule(static) reduction(&& : same)
+  for (std::ptrdiff_t c = 0; c < blocks; ++c) {
+    const std::size_t begin = static_cast<std::size_t>(c) * kBlock, end = std::min(m, begin + kBlock);
+    same = same && std::equal(a + begin, a + end, b + begin);
+  }
+  return same != 0;
+}
+// Whether every value is finite (threaded as above).
+bool all_finite(const double* a, std::size_t m) {
+  int finite = 1;
+  const auto len = static_cast<std::ptrdiff_t>(m);
+  if (!threaded_length(m)) {
+    for (std::ptrdiff_t i = 0; i < len; ++i) finite &= std::isfinite(a[i]) ? 1 : 0;
+    return finite != 0;
+  }
+#pragma omp parallel for schedule(static) reduction(& : finite)
+  for (std::ptrdiff_t i = 0; i < len; ++i) finite &= std::isfinite(a[i]) ? 1 : 0;
+  return finite != 0;
+}
 }  // namespace
 
 struct ArkodeStepper::Impl {
@@ -378,7 +401,15 @@ struct ArkodeStepper::Impl {
     bool filled = false;
     const ForceResult& r = end_state ? evaluate_projected(time, Y, &d, &filled)
                                      : evaluate(time, Y, at_step_end && !fused_projection, &d, &filled);
-    if (!filled) derivative_of(d, r.generalized_force.data(), 0, n);
+    if (!filled) {  // a cached evaluation: the bodies' derivative in a loop of its own
+      constexpr std::size_t kChunk = 1024;
+      const double* f = r.generalized_force.data();
+      parallel_for(static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk),
+                   loop_threaded(n, kMinParallelBodies), [&](std::ptrdiff_t c) {
+                     const std::size_t begin = static_cast<std::size_t>(c) * kChunk;
+                     derivative_of(d, f, begin, std::min(n, begin + kChunk));
+                   });
+    }
     const double* rate = r.shear_rate_m_s.data();
     double* Du = D + 6 * n;
     parallel_for(static_cast<std::ptrdiff_t>(k), threaded_length(k),
@@ -545,12 +576,11 @@ struct ArkodeStepper::Impl {
   }
 
   void after_accepted_step() {
-    for (double value : y_data)
-      if (!std::isfinite(value)) {
-        std::ostringstream s;
-        s << "the state is not finite (NaN or inf) at t = " << t << " s";
-        throw BlowUp(s.str(), step, 0);
-      }
+    if (!all_finite(y_data.data(), y_data.size())) {
+      std::ostringstream s;
+      s << "the state is not finite (NaN or inf) at t = " << t << " s";
+      throw BlowUp(s.str(), step, 0);
+    }
     // A contact that began or ended in this step switches branch now: ARKODE must not reuse its
     // f(t_n, y_n) of the old branch, so it is reset at the same (t, y) (the projection may do so too).
     const bool switched = update_modes();
