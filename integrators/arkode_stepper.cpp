@@ -697,6 +697,10 @@ struct ArkodeStepper::Impl {
     if (fused_projection) {
       check(ERKStepSetPostprocessStepFn(mem, &Impl::process_step_callback), "ERKStepSetPostprocessStepFn");
       check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");  // also the postprocessing's data
+      // The dense output serves only the stop times here, where it is y_n+1 itself (see take_step());
+      // a first-degree Lagrange interpolant keeps two copies of y where Hermite keeps four of y and f.
+      check(ERKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType");
+      check(ERKStepSetInterpolantDegree(mem, 1), "ERKStepSetInterpolantDegree");
     }
     if (choice.adaptive) {
       check(ERKStepSStolerances(mem, choice.rtol, choice.atol), "ERKStepSStolerances");
