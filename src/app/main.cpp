@@ -3,6 +3,6 @@
 #include "threads.hpp"
 
 int main(int argc, char** argv) {
-  dem2d::prefer_passive_omp_wait(argv);
+  dem2d::prefer_bounded_omp_wait(argv);
   return dem2d::run_program(argc, argv);
 }

@@ -580,8 +580,10 @@ LammpsResult run_lammps(const Bed& bed, const std::string& dir, long warmup, lon
 }  // namespace
 
 int main(int argc, char** argv) {
-  dem2d::prefer_passive_omp_wait(argv);  // threads.hpp
-  std::printf("# OMP_WAIT_POLICY=%s\n", std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "");
+  dem2d::prefer_bounded_omp_wait(argv);  // threads.hpp
+  std::printf("# OMP_WAIT_POLICY=%s GOMP_SPINCOUNT=%s\n",
+              std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "",
+              std::getenv("GOMP_SPINCOUNT") ? std::getenv("GOMP_SPINCOUNT") : "");
   try {
     const Options o = parse(argc, argv);
     const bool lammps = o.vs_lammps && have_command("lmp");
