@@ -500,6 +500,7 @@ struct ArkodeStepper::Impl {
     double h_last = 0.0;
     if (choice.adaptive) check(ERKStepGetCurrentStep(mem, &h_last), "ERKStepGetCurrentStep");
     check(ERKStepReset(mem, time, y), what);
+    forget_arkode_combination();
     if (choice.adaptive && h_last > 0.0) check(ERKStepSetInitStep(mem, h_last), "ERKStepSetInitStep");
   }
 
@@ -570,6 +571,7 @@ struct ArkodeStepper::Impl {
     wrap_state(" for the resized state");
     cache_valid = false;
     check(ERKStepResize(mem, y, 1.0, t, nullptr, nullptr), "ERKStepResize (after a contact list rebuild)");
+    forget_arkode_combination();
     ++own.resizes;
     update_modes();
     init_roots();
@@ -631,6 +633,7 @@ struct ArkodeStepper::Impl {
     }
     double tret = t;
     const int flag = ERKStepEvolve(mem, stop, y, &tret, ARK_ONE_STEP);
+    forget_arkode_combination();  // the adapter may write y's data from here on (arkode_vector_ops.hpp)
     check(flag, "ERKStepEvolve");
     if (flag == ARK_ROOT_RETURN) {
       // The RHS jumps at a root (the contact force appears or vanishes at overlap 0), so every
@@ -646,6 +649,7 @@ struct ArkodeStepper::Impl {
       if (h <= 4.0 * overshoot || retakes >= 12) {
         // A micro-step across the root (or too many retakes): accept it whole.
         check(ERKStepGetDky(mem, t_step_end, 0, y), "ERKStepGetDky");
+        forget_arkode_combination();
         t = t_step_end;
         ++own.root_stops;
         retakes = 0;
@@ -681,6 +685,7 @@ struct ArkodeStepper::Impl {
   void create_memory(double t0) {
     if (mem) ERKStepFree(&mem);
     mem = ERKStepCreate(&Impl::rhs_callback, t0, y, ctx);
+    forget_arkode_combination();
     if (!mem) throw std::runtime_error("ARKODE: ERKStepCreate failed (out of memory?)");
     check(ERKStepSetErrHandlerFn(mem, &Impl::error_callback, this), "ERKStepSetErrHandlerFn");
     check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
@@ -746,6 +751,7 @@ struct ArkodeStepper::Impl {
   static int rhs_callback(sunrealtype time, N_Vector yv, N_Vector ydot, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
+      forget_arkode_combination_of(N_VGetArrayPointer(ydot));  // written below, not by a vector operation
       self->rhs(time, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
       return 0;
     } catch (const std::exception& e) {
@@ -758,6 +764,7 @@ struct ArkodeStepper::Impl {
   static int process_step_callback(sunrealtype time, N_Vector yv, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
+      forget_arkode_combination();  // y_n+1 is written below
       self->process_step(time, N_VGetArrayPointer(yv));
       return 0;
     } catch (const std::exception& e) {

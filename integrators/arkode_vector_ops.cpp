@@ -21,6 +21,21 @@ namespace {
 inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
 inline realtype* data(N_Vector v) { return NV_DATA_S(v); }
 
+// The last linear combination (see arkode_vector_ops.hpp): valid until any other operation, a
+// forget_arkode_combination*() call, or another combination. Per thread, since studies run steppers in
+// threads of their own (the operations themselves are called from the thread that calls ARKODE).
+struct CombinationMemo {
+  static constexpr int kMaxTerms = 64;
+  bool valid = false;
+  const realtype* z = nullptr;
+  sunindextype n = 0;
+  int m = 0;
+  realtype c[kMaxTerms];
+  const realtype* x[kMaxTerms];
+};
+thread_local CombinationMemo memo;
+inline void forget() { memo.valid = false; }
+
 // The element-wise operations below (not the reductions, whose sums would then depend on the thread
 // count) run in OpenMP threads with the threaded force pass, on long vectors: each element is computed
 // as serially, so the bits do not depend on the thread count.
@@ -32,6 +47,7 @@ inline bool threaded(sunindextype n) {
 // is +-1, where every form it uses rounds as a x + b y); the same forms are used here, so the rounding
 // is the module's.
 void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   const realtype* yd = data(y);
@@ -48,11 +64,13 @@ void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
 }
 
 void constant(realtype c, N_Vector z) {
+  forget();
   realtype* zd = data(z);
   std::fill(zd, zd + length(z), c);
 }
 
 void product(N_Vector x, N_Vector y, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   const realtype* yd = data(y);
@@ -61,6 +79,7 @@ void product(N_Vector x, N_Vector y, N_Vector z) {
 }
 
 void divide(N_Vector x, N_Vector y, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   const realtype* yd = data(y);
@@ -69,6 +88,7 @@ void divide(N_Vector x, N_Vector y, N_Vector z) {
 }
 
 void scale(realtype c, N_Vector x, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
@@ -88,6 +108,7 @@ void scale(realtype c, N_Vector x, N_Vector z) {
 }
 
 void absolute(N_Vector x, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
@@ -95,6 +116,7 @@ void absolute(N_Vector x, N_Vector z) {
 }
 
 void inverse(N_Vector x, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
@@ -102,6 +124,7 @@ void inverse(N_Vector x, N_Vector z) {
 }
 
 void add_constant(N_Vector x, realtype b, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
@@ -180,6 +203,7 @@ realtype l1_norm(N_Vector x) {
 }
 
 void compare(realtype c, N_Vector x, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
@@ -187,6 +211,7 @@ void compare(realtype c, N_Vector x, N_Vector z) {
 }
 
 booleantype inverse_test(N_Vector x, N_Vector z) {
+  forget();
   const sunindextype n = length(z);
   const realtype* xd = data(x);
   realtype* zd = data(z);
@@ -222,8 +247,11 @@ void combine_block(realtype* __restrict zb, sunindextype len, int m, const realt
 // in-place form of N_VLinearCombination_Serial, which requires it to be X_0). Blocks of kBlock values
 // keep the block of z in the L1 cache while each term is added to it.
 int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
-  constexpr int kMaxTerms = 64;
-  if (nvec > kMaxTerms) return N_VLinearCombination_Serial(nvec, c, X, z);
+  constexpr int kMaxTerms = CombinationMemo::kMaxTerms;
+  if (nvec > kMaxTerms) {
+    forget();
+    return N_VLinearCombination_Serial(nvec, c, X, z);
+  }
   realtype kept_c[kMaxTerms];
   const realtype* kept_x[kMaxTerms];
   int m = 0;
@@ -240,20 +268,39 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   realtype* zd = data(z);
   const sunindextype n = length(z);
   if (m == 0) {
+    forget();
     std::fill(zd, zd + n, 0.0);
     return 0;
   }
+  // The same combination again, with nothing written since: z holds it already. Not when z is a term
+  // (its old value is an input then).
+  bool z_is_term = false;
+  for (int j = 0; j < m; ++j) z_is_term = z_is_term || kept_x[j] == zd;
+  if (!z_is_term && memo.valid && memo.z == zd && memo.n == n && memo.m == m &&
+      std::memcmp(memo.c, kept_c, sizeof(realtype) * static_cast<std::size_t>(m)) == 0 &&
+      std::equal(kept_x, kept_x + m, memo.x))
+    return 0;
+  forget();
   constexpr sunindextype kBlock = 512;
   parallel_for((n + kBlock - 1) / kBlock, threaded(n), [&](sunindextype block) {
     const sunindextype begin = block * kBlock;
     const sunindextype end = std::min(n, begin + kBlock);
     combine_block(zd + begin, end - begin, m, kept_c, kept_x, begin);
   });
+  if (!z_is_term) {
+    memo.valid = true;
+    memo.z = zd;
+    memo.n = n;
+    memo.m = m;
+    std::copy(kept_c, kept_c + m, memo.c);
+    std::copy(kept_x, kept_x + m, memo.x);
+  }
   return 0;
 }
 
 // Z_j = a_j x + Y_j, j < nvec.
 int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  forget();
   const sunindextype n = length(x);
   const realtype* xd = data(x);
   for (int j = 0; j < nvec; ++j) {
@@ -265,7 +312,46 @@ int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z)
   return 0;
 }
 
+// The module's own operations that write (vector arrays, destruction, a new data pointer): they forget
+// the combination, then do what they do.
+int linear_sum_array(int nvec, realtype a, N_Vector* X, realtype b, N_Vector* Y, N_Vector* Z) {
+  forget();
+  return N_VLinearSumVectorArray_Serial(nvec, a, X, b, Y, Z);
+}
+int scale_array(int nvec, realtype* c, N_Vector* X, N_Vector* Z) {
+  forget();
+  return N_VScaleVectorArray_Serial(nvec, c, X, Z);
+}
+int constant_array(int nvec, realtype c, N_Vector* Z) {
+  forget();
+  return N_VConstVectorArray_Serial(nvec, c, Z);
+}
+int scale_add_multi_array(int nvec, int nsum, realtype* a, N_Vector* X, N_Vector** Y, N_Vector** Z) {
+  forget();
+  return N_VScaleAddMultiVectorArray_Serial(nvec, nsum, a, X, Y, Z);
+}
+int linear_combination_array(int nvec, int nsum, realtype* c, N_Vector** X, N_Vector* Z) {
+  forget();
+  return N_VLinearCombinationVectorArray_Serial(nvec, nsum, c, X, Z);
+}
+void destroy(N_Vector v) {
+  forget();
+  N_VDestroy_Serial(v);
+}
+void set_array_pointer(realtype* v_data, N_Vector v) {
+  forget();
+  N_VSetArrayPointer_Serial(v_data, v);
+}
+
 }  // namespace
+
+void forget_arkode_combination() { forget(); }
+void forget_arkode_combination_of(const double* values) {
+  if (!memo.valid) return;
+  bool involved = memo.z == values;
+  for (int j = 0; j < memo.m; ++j) involved = involved || memo.x[j] == values;
+  if (involved) forget();
+}
 
 void install_arkode_vector_ops(N_Vector v) {
   N_Vector_Ops ops = v->ops;
@@ -288,6 +374,13 @@ void install_arkode_vector_ops(N_Vector v) {
   ops->nvinvtest = inverse_test;
   ops->nvlinearcombination = linear_combination;
   ops->nvscaleaddmulti = scale_add_multi;
+  ops->nvdestroy = destroy;
+  ops->nvsetarraypointer = set_array_pointer;
+  if (ops->nvlinearsumvectorarray) ops->nvlinearsumvectorarray = linear_sum_array;
+  if (ops->nvscalevectorarray) ops->nvscalevectorarray = scale_array;
+  if (ops->nvconstvectorarray) ops->nvconstvectorarray = constant_array;
+  if (ops->nvscaleaddmultivectorarray) ops->nvscaleaddmultivectorarray = scale_add_multi_array;
+  if (ops->nvlinearcombinationvectorarray) ops->nvlinearcombinationvectorarray = linear_combination_array;
   // Local reductions: on one process they are the reductions themselves.
   ops->nvdotprodlocal = dot_product;
   ops->nvmaxnormlocal = max_norm;
@@ -414,6 +507,25 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
     N_VScaleAddMulti_Serial(2, a, x, Y, Zr);
     scale_add_multi(2, a, x, Y, Zo);
     check(same_bits(ref, ours) && same_bits(id, w), "scaleaddmulti");
+  }
+  {  // The remembered combination: a repeat, a repeat after an operation wrote a term, after a direct write.
+    realtype c[] = {0.5, -1.25, 2.0};
+    N_Vector X[] = {x, f1, f2};
+    forget_arkode_combination();
+    linear_combination(3, c, X, ours);
+    linear_combination(3, c, X, ours);
+    N_VLinearCombination_Serial(3, c, X, ref);
+    check(same_bits(ref, ours), "linear_combination repeated");
+    scale(0.5, f2, f1);
+    linear_combination(3, c, X, ours);
+    N_VLinearCombination_Serial(3, c, X, ref);
+    check(same_bits(ref, ours), "linear_combination after an operation wrote a term");
+    data(f2)[n / 2] += 1.0;
+    forget_arkode_combination_of(data(f2));
+    linear_combination(3, c, X, ours);
+    N_VLinearCombination_Serial(3, c, X, ref);
+    check(same_bits(ref, ours), "linear_combination after a direct write");
+    forget_arkode_combination();
   }
   for (N_Vector e : v) N_VDestroy(e);
   SUNContext_Free(&ctx);
