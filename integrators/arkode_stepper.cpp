@@ -242,38 +242,53 @@ struct ArkodeStepper::Impl {
                                    std::size_t part) {
     const Derivative& d = *static_cast<const Derivative*>(context);
     const Impl& s = *d.self;
-    const double* v = d.Y + 3 * s.n;
+    const std::size_t n = s.n;
+    const double* __restrict v = d.Y + 3 * n;
+    double* __restrict dx = d.D;
+    double* __restrict dv = d.D + 3 * n;
     const Vec2 g = s.scene.gravity_m_s2;
     const double zero_load = d.load_scale * 0.0;
-    const BodyDynamics* dyn = s.bodies.dynamics.data();
+    const BodyDynamics* __restrict dyn = s.bodies.dynamics.data();
+    const BodyKind* __restrict kinds = s.bodies.kind.data();
     double power = d.power_parts[part];
     for (std::size_t i = begin; i < end; ++i) {
-      const BodyKind kind = s.bodies.kind[i];
-      if (kind == BodyKind::free) {
+      const BodyKind kind = kinds[i];
+      if (kind == BodyKind::free) {  // the loads, then its derivative as derivative_of() computes it
         const double m = dyn[i].mass_kg;
-        f[3 * i] += m * g.x + zero_load;
-        f[3 * i + 1] += m * g.y + zero_load;
-        f[3 * i + 2] += zero_load;
+        const double fx = f[3 * i] + (m * g.x + zero_load);
+        const double fy = f[3 * i + 1] + (m * g.y + zero_load);
+        const double tz = f[3 * i + 2] + zero_load;
+        f[3 * i] = fx;
+        f[3 * i + 1] = fy;
+        f[3 * i + 2] = tz;
         // Its power term s 0 . v is +-0, which leaves the sum as it is, unless s is not finite.
         if (zero_load != 0.0)
           power += zero_load * v[3 * i] + zero_load * v[3 * i + 1] + zero_load * v[3 * i + 2];
+        dx[3 * i] = v[3 * i];
+        dx[3 * i + 1] = v[3 * i + 1];
+        dx[3 * i + 2] = v[3 * i + 2];
+        const double inv_m = dyn[i].inv_mass;
+        const double inertia = dyn[i].inertia_kg_m2;
+        dv[3 * i] = fx * inv_m;
+        dv[3 * i + 1] = fy * inv_m;
+        dv[3 * i + 2] = inertia > 0.0 ? tz / inertia : 0.0;
         continue;
       }
       const Body& body = s.scene.bodies[i];
       if (kind == BodyKind::fixed) {
         power -= f[3 * i] * body.prescribed_velocity_m_s.x + f[3 * i + 1] * body.prescribed_velocity_m_s.y +
                  f[3 * i + 2] * body.prescribed_omega_rad_s;
-        continue;
+      } else {
+        const Vec2 load = d.load_scale * body.external_force_n;
+        const double torque = d.load_scale * body.external_torque_n_m;
+        f[3 * i] += body.mass_kg * g.x + load.x;
+        f[3 * i + 1] += body.mass_kg * g.y + load.y;
+        f[3 * i + 2] += torque;
+        power += load.x * v[3 * i] + load.y * v[3 * i + 1] + torque * v[3 * i + 2];
       }
-      const Vec2 load = d.load_scale * body.external_force_n;
-      const double torque = d.load_scale * body.external_torque_n_m;
-      f[3 * i] += body.mass_kg * g.x + load.x;
-      f[3 * i + 1] += body.mass_kg * g.y + load.y;
-      f[3 * i + 2] += torque;
-      power += load.x * v[3 * i] + load.y * v[3 * i + 1] + torque * v[3 * i + 2];
+      derivative_of(d, f, i, i + 1);
     }
     d.power_parts[part] = power;
-    derivative_of(d, f, begin, end);
   }
   static void derivative_of(const Derivative& d, const double* f, std::size_t begin, std::size_t end) {
     const Impl& s = *d.self;
