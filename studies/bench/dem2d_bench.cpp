@@ -645,7 +645,11 @@ int main(int argc, char** argv) {
         std::vector<int> ranks{1};
         if (mpi) ranks.push_back(2);
         for (int p : ranks) {
-          const LammpsResult lr = run_lammps(bed, dir, warmup, steps, p);
+          LammpsResult lr = run_lammps(bed, dir, warmup, steps, p);
+          for (int r = 1; r < o.repeat && lr.ok; ++r) {  // the fastest of the repeats, as for dem2d
+            const LammpsResult again = run_lammps(bed, dir, warmup, steps, p);
+            if (again.ok && again.loop_seconds < lr.loop_seconds) lr = again;
+          }
           if (!lr.ok) {
             std::printf("lammps: run failed (see stderr)\n");
             continue;
