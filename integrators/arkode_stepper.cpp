@@ -763,43 +763,34 @@ struct ArkodeStepper::Impl {
     check_row(row, scene);
   }
 
-  static int rhs_callback(sunrealtype time, N_Vector yv, N_Vector ydot, void* user) {
+  // Runs f for ARKODE: an exception becomes callback_error ("the <what> threw: ...") and the return -1.
+  template <typename F>
+  static int guarded(void* user, const char* what, F&& f) {
     auto* self = static_cast<Impl*>(user);
     try {
-      forget_arkode_combination_of(N_VGetArrayPointer(ydot));  // written below, not by a vector operation
-      self->rhs(time, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
+      f(*self);
       return 0;
     } catch (const std::exception& e) {
-      self->callback_error = std::string("the right-hand side threw: ") + e.what();
+      self->callback_error = std::string("the ") + what + " threw: " + e.what();
     } catch (...) {
-      self->callback_error = "the right-hand side threw an unknown exception";
+      self->callback_error = std::string("the ") + what + " threw an unknown exception";
     }
     return -1;
+  }
+  static int rhs_callback(sunrealtype time, N_Vector yv, N_Vector ydot, void* user) {
+    return guarded(user, "right-hand side", [&](Impl& self) {
+      forget_arkode_combination_of(N_VGetArrayPointer(ydot));  // written below, not by a vector operation
+      self.rhs(time, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
+    });
   }
   static int process_step_callback(sunrealtype time, N_Vector yv, void* user) {
-    auto* self = static_cast<Impl*>(user);
-    try {
+    return guarded(user, "step postprocessing", [&](Impl& self) {
       forget_arkode_combination();  // y_n+1 is written below
-      self->process_step(time, N_VGetArrayPointer(yv));
-      return 0;
-    } catch (const std::exception& e) {
-      self->callback_error = std::string("the step postprocessing threw: ") + e.what();
-    } catch (...) {
-      self->callback_error = "the step postprocessing threw an unknown exception";
-    }
-    return -1;
+      self.process_step(time, N_VGetArrayPointer(yv));
+    });
   }
   static int root_callback(sunrealtype, N_Vector yv, sunrealtype* gout, void* user) {
-    auto* self = static_cast<Impl*>(user);
-    try {
-      self->gaps(N_VGetArrayPointer(yv), gout);
-      return 0;
-    } catch (const std::exception& e) {
-      self->callback_error = std::string("the root function threw: ") + e.what();
-    } catch (...) {
-      self->callback_error = "the root function threw an unknown exception";
-    }
-    return -1;
+    return guarded(user, "root function", [&](Impl& self) { self.gaps(N_VGetArrayPointer(yv), gout); });
   }
   static void error_callback(int code, const char* module, const char* function, char* msg, void* user) {
     auto* self = static_cast<Impl*>(user);
