@@ -18,7 +18,8 @@
 // Each case prints N, contacts per disc (coordination number 2 C / N of disc-disc overlaps, walls
 // excluded, counted geometrically as LAMMPS's compute contact/atom does), particle-steps per second,
 // ns per active contact per step, the peak resident memory added by the case per disc (VmHWM after
-// the case minus VmRSS before it, with the peak reset through /proc/self/clear_refs), and threads.
+// each timed run minus VmRSS before the bed was built, with the peak reset through /proc/self/clear_refs
+// before each run), and threads.
 #include <malloc.h>
 #include <omp.h>
 #include <unistd.h>
@@ -181,9 +182,15 @@ long status_kib(const char* key) {
   return 0;
 }
 
-long reset_peak_and_rss_kib() {
+// Returns freed memory to the system and resets VmHWM to the current resident size, so the next peak is
+// that of what runs next (not of an earlier case, an ARKODE run or another thread count).
+void reset_peak() {
   malloc_trim(0);
   std::ofstream("/proc/self/clear_refs") << "5";
+}
+
+long reset_peak_and_rss_kib() {
+  reset_peak();
   return status_kib("VmRSS");
 }
 
@@ -388,6 +395,7 @@ std::uint64_t state_hash(const BodyStateArray& s) {
 }
 
 Measure run_central_difference(const Bed& bed, long warmup, long steps, long rss_before_kib, double skin_m) {
+  reset_peak();  // the peak below is this run's (rss_before_kib: before the bed was built)
   dem2d::StepperChoice choice;
   choice.dt_s = bed.dt_s;
   choice.skin_m = skin_m;
