@@ -195,6 +195,9 @@ struct ArkodeStepper::Impl {
   double* ledger() { return y_data.data() + 6 * n + k; }
   std::size_t size() const { return 6 * n + k + 3; }
 
+  // Fixed steps without events: every ERKStepEvolve call is one whole step of dt (take_step()).
+  bool whole_steps() const { return !choice.adaptive && !choice.events; }
+
   double load_scale(double time) const {
     return choice.load_scale ? choice.load_scale(choice.load_context, time) : 1.0;
   }
@@ -639,7 +642,11 @@ struct ArkodeStepper::Impl {
   // One accepted step (or one discarded attempt at a root) toward t_end; true once t_end is reached.
   bool take_step(double t_end) {
     const double stop = pending_stop > 0.0 ? std::min(pending_stop, t_end) : t_end;
-    check(ERKStepSetStopTime(mem, stop), "ERKStepSetStopTime");
+    // Fixed steps without events are whole steps of dt, each one ERKStepEvolve call (ARK_ONE_STEP), so
+    // no stop time is set: ARKODE shortens a step that would pass a stop time by round-off, by a factor
+    // (1 - 4 u), and hands back its dense output there, which made the bits depend on where runs stop
+    // (the output interval). t is then ARKODE's own time, a sum of steps of dt.
+    if (!whole_steps()) check(ERKStepSetStopTime(mem, stop), "ERKStepSetStopTime");
     step_end = std::min(stop, t + choice.dt_s);
     end_calls = 0;
     if (choice.events) {
@@ -680,10 +687,6 @@ struct ArkodeStepper::Impl {
       }
     } else {
       t = tret;
-      // At a stop time ARKODE hands back its interpolant there, which is y_n+1 itself for every table
-      // here (its other coefficients are 0); should it not be, the state is ARKODE's y_n+1 = cache_y.
-      if (fused_projection && flag == ARK_TSTOP_RETURN && !same_state(y_data.data(), cache_y.data(), size()))
-        std::copy(cache_y.begin(), cache_y.end(), y_data.begin());
       if (pending_stop > 0.0 &&
           t >= pending_stop - 1e3 * std::numeric_limits<double>::epsilon() * std::abs(t))
         pending_stop = -1.0;
@@ -691,7 +694,7 @@ struct ArkodeStepper::Impl {
     }
     const double end_tol = 1e3 * std::numeric_limits<double>::epsilon() * (std::abs(t_end) + choice.dt_s);
     const bool reached = t >= t_end - end_tol;
-    if (reached) t = t_end;
+    if (reached && !whole_steps()) t = t_end;
     after_accepted_step();
     return reached;
   }
@@ -717,8 +720,8 @@ struct ArkodeStepper::Impl {
     if (fused_projection) {
       check(ERKStepSetPostprocessStepFn(mem, &Impl::process_step_callback), "ERKStepSetPostprocessStepFn");
       check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");  // also the postprocessing's data
-      // The dense output serves only the stop times here, where it is y_n+1 itself (see take_step());
-      // a first-degree Lagrange interpolant keeps two copies of y where Hermite keeps four of y and f.
+      // Whole steps use no dense output (no stop times, no roots: take_step()), and ARKODE has no
+      // "none": a first-degree Lagrange interpolant keeps two copies of y where Hermite keeps four of y, f.
       check(ERKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType");
       check(ERKStepSetInterpolantDegree(mem, 1), "ERKStepSetInterpolantDegree");
     }
@@ -748,7 +751,7 @@ struct ArkodeStepper::Impl {
                  0.5 * b.inertia_kg_m2 * v[3 * i + 2] * v[3 * i + 2];
     }
     row.step = step;
-    row.time_s = t;
+    row.time_s = whole_steps() ? static_cast<double>(step) * choice.dt_s : t;  // t: a sum of steps of dt
     row.kinetic_j = kinetic;
     row.potential_j = potential_energy(scene, StateView{position(), velocity(), n});
     row.spring_j = r.spring_energy_j;

@@ -264,6 +264,30 @@ TEST(ArkodeProjection, InPassProjectionEqualsSeparateProjectionBits) {
   EXPECT_EQ(cf.projections, cs.projections);
 }
 
+// Fixed steps (here with the projection in the step postprocessing): a run that stops at every step, as
+// one with output at every step does, ends with the same bits as one that stops only at the end. With a
+// stop time set, ARKODE shortened a step that would pass it by round-off, and the bits differed (the
+// session-start code failed this test).
+TEST(ArkodeFixedSteps, StopsAtEveryStepLeaveTheBitsAlone) {
+  testing::SceneBuilder sb;
+  packing(sb, 50);
+  const Scene& scene = sb.scene;
+  if (!shear_projection_in_pass(scene)) GTEST_SKIP() << "no disc lanes in this build or on this processor";
+  const double dt = 0.05 * critical_time_step(scene).dt_s;
+  const std::uint64_t steps = 1500;
+  ArkodeStepper once(scene, sb.state(), arkode_choice("classic-rk4", dt));
+  once.advance_to(steps);
+  ArkodeStepper every(scene, sb.state(), arkode_choice("classic-rk4", dt));
+  for (std::uint64_t s = 1; s <= steps; ++s) every.advance_to(s);
+  const BodyStateArray a = once.synchronized_state();
+  const BodyStateArray b = every.synchronized_state();
+  ASSERT_EQ(a.data.size(), b.data.size());
+  EXPECT_EQ(std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(double)), 0);
+  const LedgerRow ra = once.row(), rb = every.row();
+  EXPECT_EQ(std::memcmp(&ra.slip_j, &rb.slip_j, sizeof(double)), 0);
+  EXPECT_GT(once.counters().projections, 0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4. Agreement with central difference.
 //
