@@ -151,15 +151,17 @@ struct ArkodeStepper::Impl {
   double cache_t = 0.0;
   bool cache_valid = false;
 
-  // Fixed steps on plain discs (shear_projection_in_pass): the evaluation at the step's end state also
-  // applies the post-step Coulomb projection (ForceRequest::project_shear) and returns f at the projected
-  // state, which is what ARKODE must carry into the next step. The end state is the end_calls_expected-th
-  // evaluation at t + dt within a step: the stages with c = 1 come first, and the last of them is the
-  // end state for an FSAL table (butcher_tables.hpp), else ARKODE's own f(t_n+1, y_n+1) after the
-  // stages is. That evaluation leaves the state it saw in cache_y (fused_valid). ARKODE's step
-  // postprocessing (process_step(), called on y_n+1 before ARKODE stores it) then writes the projection
-  // into y_n+1 and cache_y, so the projection costs neither an evaluation nor an ERKStepReset, and
-  // ARKODE's next f(t, y') is the cached evaluation.
+  // Fixed steps on plain discs (shear_projection_in_pass), with a table whose last stage is the end state
+  // (FSAL: butcher_tables.hpp appends such a stage to tables that end at c = 1): the evaluation of that
+  // stage also applies the post-step Coulomb projection (ForceRequest::project_shear) and returns f at
+  // the projected state, which is what ARKODE must carry into the next step. It is the
+  // end_calls_expected-th evaluation at t + dt within a step (the stages with c = 1, the last of them),
+  // and it leaves the state it saw in cache_y (fused_valid). ARKODE's step postprocessing
+  // (process_step(), called on y_n+1 before ARKODE stores it) then writes the projection into y_n+1 and
+  // cache_y, so the projection costs neither an evaluation nor an ERKStepReset, and ARKODE's next
+  // f(t, y') is the cached evaluation. Other tables evaluate y_n+1 only after the postprocessing
+  // (ARKODE's full RHS at the step's end), so they keep the separate projection, from that cached
+  // evaluation, and the reset.
   bool fused_projection = false;
   int end_calls_expected = 0;
   int end_calls = 0;
@@ -714,9 +716,8 @@ struct ArkodeStepper::Impl {
     constant_dense_output = table->q <= 1;
     int at_end = 0;
     for (int i = 1; i < table->stages; ++i) at_end += table->c[i] == 1.0 ? 1 : 0;
-    end_calls_expected = at_end + (table->c[table->stages - 1] == 1.0 ? 0 : 1);
-    // Not for first-order tables: ARKODE hands back a constant-interpolated y at each stop time there.
-    fused_projection = !choice.adaptive && !choice.events && table->q > 1 && shear_projection_in_pass(scene);
+    end_calls_expected = at_end;
+    fused_projection = whole_steps() && table->c[table->stages - 1] == 1.0 && shear_projection_in_pass(scene);
     if (fused_projection) {
       check(ERKStepSetPostprocessStepFn(mem, &Impl::process_step_callback), "ERKStepSetPostprocessStepFn");
       check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");  // also the postprocessing's data

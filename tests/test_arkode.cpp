@@ -288,6 +288,35 @@ TEST(ArkodeFixedSteps, StopsAtEveryStepLeaveTheBitsAlone) {
   EXPECT_GT(once.counters().projections, 0);
 }
 
+// Fixed steps cost one force evaluation per stage: s for an s-stage table whose stages all differ from
+// the end state (ARKODE's own f(t_n+1, y_n+1) is the next step's first stage). Each contact list
+// rebuild (ERKStepResize) and the start cost one more. A separate projection that changes u_s costs one
+// more too (f at the projected state, after the reset); the projection in the pass costs nothing
+// (classic-rk4, whose last stage here is the end state: 4 new evaluations a step).
+TEST(ArkodeFixedSteps, OneForceEvaluationPerStageAndNoMore) {
+  testing::SceneBuilder sb;
+  packing(sb, 50);
+  const Scene& scene = sb.scene;
+  const double dt = 0.05 * critical_time_step(scene).dt_s;
+  const std::uint64_t steps = 1500;
+  struct Case {
+    const char* table;
+    long per_step;
+    bool projection_in_pass;
+  };
+  const bool lanes = shear_projection_in_pass(scene);
+  for (const Case& k :
+       {Case{"explicit-midpoint", 2, false}, Case{"ssprk3", 3, false}, Case{"classic-rk4", 4, lanes}}) {
+    ArkodeStepper rk(scene, sb.state(), arkode_choice(k.table, dt));
+    rk.advance_to(steps);
+    const ArkodeCounters c = rk.counters();
+    const long projection_cost = k.projection_in_pass ? 0 : c.projections;
+    EXPECT_LE(c.force_evaluations, k.per_step * c.steps + c.resizes + projection_cost + 2)
+        << k.table << ": " << rk.statistics();
+    EXPECT_GT(c.projections, 0) << k.table;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4. Agreement with central difference.
 //
