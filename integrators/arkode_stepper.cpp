@@ -248,9 +248,7 @@ struct ArkodeStepper::Impl {
     const Derivative& d = *static_cast<const Derivative*>(context);
     const Impl& s = *d.self;
     const std::size_t n = s.n;
-    const double* __restrict v = d.Y + 3 * n;
-    double* __restrict dx = d.D;
-    double* __restrict dv = d.D + 3 * n;
+    const double* v = d.Y + 3 * n;
     const Vec2 g = s.scene.gravity_m_s2;
     const double zero_load = d.load_scale * 0.0;
     const BodyDynamics* __restrict dyn = s.bodies.dynamics.data();
@@ -258,7 +256,7 @@ struct ArkodeStepper::Impl {
     double power = d.power_parts[part];
     for (std::size_t i = begin; i < end; ++i) {
       const BodyKind kind = kinds[i];
-      if (kind == BodyKind::free) {  // the loads, then its derivative as derivative_of() computes it
+      if (kind == BodyKind::free) {  // the loads, then its derivative
         const double m = dyn[i].mass_kg;
         const double fx = f[3 * i] + (m * g.x + zero_load);
         const double fy = f[3 * i + 1] + (m * g.y + zero_load);
@@ -269,14 +267,7 @@ struct ArkodeStepper::Impl {
         // Its power term s 0 . v is +-0, which leaves the sum as it is, unless s is not finite.
         if (zero_load != 0.0)
           power += zero_load * v[3 * i] + zero_load * v[3 * i + 1] + zero_load * v[3 * i + 2];
-        dx[3 * i] = v[3 * i];
-        dx[3 * i + 1] = v[3 * i + 1];
-        dx[3 * i + 2] = v[3 * i + 2];
-        const double inv_m = dyn[i].inv_mass;
-        const double inertia = dyn[i].inertia_kg_m2;
-        dv[3 * i] = fx * inv_m;
-        dv[3 * i + 1] = fy * inv_m;
-        dv[3 * i + 2] = inertia > 0.0 ? tz / inertia : 0.0;
+        moving_derivative(d, i, fx, fy, tz);
         continue;
       }
       const Body& body = s.scene.bodies[i];
@@ -295,30 +286,37 @@ struct ArkodeStepper::Impl {
     }
     d.power_parts[part] = power;
   }
+  // A moving body's derivative from its total force (fx, fy, tz).
+  static void moving_derivative(const Derivative& d, std::size_t i, double fx, double fy, double tz) {
+    const std::size_t n = d.self->n;
+    const double* v = d.Y + 3 * n + 3 * i;
+    double* dx = d.D + 3 * i;
+    double* dv = d.D + 3 * n + 3 * i;
+    dx[0] = v[0];
+    dx[1] = v[1];
+    dx[2] = v[2];
+    const BodyDynamics& dyn = d.self->bodies.dynamics[i];
+    const double inv_m = dyn.inv_mass;  // 1 / m
+    const double inertia = dyn.inertia_kg_m2;
+    dv[0] = fx * inv_m;
+    dv[1] = fy * inv_m;
+    dv[2] = inertia > 0.0 ? tz / inertia : 0.0;
+  }
   static void derivative_of(const Derivative& d, const double* f, std::size_t begin, std::size_t end) {
     const Impl& s = *d.self;
     const std::size_t n = s.n;
-    const double* v = d.Y + 3 * n;
-    const BodyDynamics* dyn = s.bodies.dynamics.data();
     for (std::size_t i = begin; i < end; ++i) {
-      double* dx = d.D + 3 * i;
-      double* dv = d.D + 3 * n + 3 * i;
-      if (s.bodies.kind[i] == BodyKind::fixed) {
-        const Body& b = s.scene.bodies[i];
-        dx[0] = b.prescribed_velocity_m_s.x;
-        dx[1] = b.prescribed_velocity_m_s.y;
-        dx[2] = b.prescribed_omega_rad_s;
-        dv[0] = dv[1] = dv[2] = 0.0;
+      if (s.bodies.kind[i] != BodyKind::fixed) {
+        moving_derivative(d, i, f[3 * i], f[3 * i + 1], f[3 * i + 2]);
         continue;
       }
-      dx[0] = v[3 * i];
-      dx[1] = v[3 * i + 1];
-      dx[2] = v[3 * i + 2];
-      const double inv_m = dyn[i].inv_mass;  // 1 / m
-      const double inertia = dyn[i].inertia_kg_m2;
-      dv[0] = f[3 * i] * inv_m;
-      dv[1] = f[3 * i + 1] * inv_m;
-      dv[2] = inertia > 0.0 ? f[3 * i + 2] / inertia : 0.0;
+      const Body& b = s.scene.bodies[i];
+      double* dx = d.D + 3 * i;
+      double* dv = d.D + 3 * n + 3 * i;
+      dx[0] = b.prescribed_velocity_m_s.x;
+      dx[1] = b.prescribed_velocity_m_s.y;
+      dx[2] = b.prescribed_omega_rad_s;
+      dv[0] = dv[1] = dv[2] = 0.0;
     }
   }
   // Derivative to fill in the evaluation, or null (then the pass adds the loads itself).
