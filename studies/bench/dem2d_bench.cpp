@@ -9,11 +9,13 @@
 //   (LAMMPS gran/hooke/history has none), gravity 9.81 m/s^2, frictionless undamped box walls of
 //   stiffness kn, dt = 0.1 of the critical step (critical_time_step.hpp).
 //
-// The bed: a tile of up to 1e4 discs is placed on a triangular lattice (pitch 2.02 m, the largest
-// diameter plus a small gap) and settled under gravity with zeta = 0.7 for a few thousand steps; it
-// is cached in CACHE/packing_TILE.csv (bodies_csv.hpp). Larger N are that tile repeated side by
-// side, so the bed stays 100 discs deep (the bottom overlap under the weight of the column is then
-// about 5% of a radius) and the cost per disc is comparable across N.
+// The bed: a tile of --tile discs (default 2500) is placed on a triangular lattice (pitch 2.02 m, the
+// largest diameter plus a small gap) and settled under gravity with zeta = 0.7 for a few thousand steps;
+// it is cached in CACHE/packing_TILE.csv (bodies_csv.hpp). Larger N are that tile repeated side by side,
+// so the bed stays as deep as the tile (50 discs by default) and the cost per disc is comparable across
+// N. The tiles side by side are settled once more as one bed (their seams slump where the tile's side
+// walls were) and cached in CACHE/bed_N_of_TILE.csv, so every run starts from rest on a settled bed of
+// about 3.65 contacts per disc, as the LAMMPS deck (about 3.6).
 //
 // Each case prints N, contacts per disc (coordination number 2 C / N of disc-disc overlaps, walls
 // excluded, counted geometrically as LAMMPS's compute contact/atom does), particle-steps per second,
@@ -77,6 +79,8 @@ constexpr double kRadiusMax_m = 1.0;
 constexpr double kZeta = 0.3;
 constexpr double kSettleZeta = 0.7;
 constexpr double kDtFactor = 0.1;
+constexpr long kBedFreeSteps = 1500;  // settling the tiled bed (make_bed)
+constexpr int kBedQuenchCycles = 4;
 
 struct Options {
   std::vector<std::size_t> n{1000, 10000, 100000, 1000000};
@@ -270,6 +274,60 @@ double kinetic_translational_j(const Scene& scene, const BodyStateArray& s) {
   return e;
 }
 
+// Loads a cached packing of n discs into bed (its scene's material and domain already set); false when
+// there is none of that size.
+bool load_cached(const std::string& path, std::size_t n, Bed& bed) {
+  if (!std::filesystem::exists(path)) return false;
+  dem2d::BodiesFile f = dem2d::read_bodies_csv(path, bed.scene.material);
+  if (f.bodies.size() != n) return false;
+  bed.scene.bodies = std::move(f.bodies);
+  bed.state.resize(n);
+  double* x = bed.state.position();
+  double* v = bed.state.velocity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const dem2d::BodyInitial& b = f.initial[i];
+    x[3 * i] = b.position_m.x;
+    x[3 * i + 1] = b.position_m.y;
+    x[3 * i + 2] = b.theta_rad;
+    v[3 * i] = b.velocity_m_s.x;
+    v[3 * i + 1] = b.velocity_m_s.y;
+    v[3 * i + 2] = b.omega_rad_s;
+  }
+  bed.scene.finalize();
+  return true;
+}
+
+// Settles bed under gravity at dt_s: free_steps steps, then quench cycles (velocities zeroed and the
+// stepper restarted every 300 steps, which drains the sloshing energy), then rest; caches it in path
+// and reads it back.
+void settle_and_cache(Bed& bed, double dt_s, long free_steps, int cycles, const std::string& path,
+                      const Options& o) {
+  const std::size_t n = bed.state.body_count;
+  dem2d::StepperChoice choice;
+  choice.dt_s = dt_s;
+  const auto start = std::chrono::steady_clock::now();
+  auto stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+  stepper->advance_to(static_cast<std::uint64_t>(free_steps));
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    bed.state = stepper->synchronized_state();
+    std::fill(bed.state.velocity(), bed.state.velocity() + 3 * n, 0.0);
+    stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
+    stepper->advance_to(300);
+    const dem2d::LedgerRow row = stepper->row();
+    std::fprintf(stderr, "  settling %zu discs: quench %d of %d, kinetic %.3g J, contacts %zu\n", n,
+                 cycle + 1, cycles, row.kinetic_j, row.contacts);
+  }
+  bed.state = stepper->synchronized_state();
+  // The benchmark starts from rest in the settled positions.
+  std::fill(bed.state.velocity(), bed.state.velocity() + 3 * n, 0.0);
+  std::filesystem::create_directories(o.cache_dir);
+  dem2d::write_bodies_csv(path, bed.scene, bed.state);
+  std::fprintf(stderr, "  settled %zu discs in %.1f s, cached in %s\n", n,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), path.c_str());
+  // Read back, so this run starts from the same bits as every later run that loads the cache.
+  if (!load_cached(path, n, bed)) throw std::runtime_error("could not read back " + path);
+}
+
 // Settles a tile of n discs, or loads it from the cache.
 Bed settled_tile(std::size_t n, const Options& o) {
   const TileShape t = tile_shape(n);
@@ -278,26 +336,7 @@ Bed settled_tile(std::size_t n, const Options& o) {
   bed.scene.material = deck_material(kSettleZeta);
   bed.scene.domain = {0.0, t.width_m, 0.0, t.height_m};
   bed.scene.gravity_m_s2 = {0.0, -9.81};
-  if (std::filesystem::exists(path)) {
-    dem2d::BodiesFile f = dem2d::read_bodies_csv(path, bed.scene.material);
-    if (f.bodies.size() == n) {
-      bed.scene.bodies = std::move(f.bodies);
-      bed.state.resize(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const dem2d::BodyInitial& b = f.initial[i];
-        double* x = bed.state.position();
-        double* v = bed.state.velocity();
-        x[3 * i] = b.position_m.x;
-        x[3 * i + 1] = b.position_m.y;
-        x[3 * i + 2] = b.theta_rad;
-        v[3 * i] = b.velocity_m_s.x;
-        v[3 * i + 1] = b.velocity_m_s.y;
-        v[3 * i + 2] = b.omega_rad_s;
-      }
-      bed.scene.finalize();
-      return bed;
-    }
-  }
+  if (load_cached(path, n, bed)) return bed;
   std::fprintf(stderr, "  settling a tile of %zu discs (cached afterwards in %s)\n", n, path.c_str());
   std::mt19937_64 rng(20240606u + n);
   auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -312,30 +351,10 @@ Bed settled_tile(std::size_t n, const Options& o) {
     add_disc(bed.scene, bed.state, i, {x, y}, r, {0.0, 0.0}, 0.0);
   }
   bed.scene.finalize();
-  dem2d::StepperChoice choice;
-  choice.dt_s = 2.0 * deck_dt(bed.scene);  // 0.2 of critical while settling
-  const auto start = std::chrono::steady_clock::now();
-  // Free fall and collapse (longer for deeper tiles), then quench cycles: velocities are zeroed and
-  // the stepper restarted every 300 steps, which drains the sloshing energy of the bed.
+  // Free fall and collapse (longer for deeper tiles), then twelve quench cycles; 0.2 of critical.
   const long free_steps =
       static_cast<long>(static_cast<double>(o.settle_steps) * std::sqrt(static_cast<double>(t.rows) / 32.0));
-  auto stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
-  stepper->advance_to(static_cast<std::uint64_t>(free_steps));
-  for (int cycle = 0; cycle < 12; ++cycle) {
-    bed.state = stepper->synchronized_state();
-    std::fill(bed.state.velocity(), bed.state.velocity() + 3 * n, 0.0);
-    stepper = dem2d::make_stepper(bed.scene, bed.state, choice);
-    stepper->advance_to(300);
-    const dem2d::LedgerRow row = stepper->row();
-    std::fprintf(stderr, "  settling %zu discs: quench %d, kinetic %.3g J, contacts %zu\n", n, cycle,
-                 row.kinetic_j, row.contacts);
-  }
-  // Start the benchmark from rest in the settled positions.
-  std::fill(bed.state.velocity(), bed.state.velocity() + 3 * n, 0.0);
-  std::filesystem::create_directories(o.cache_dir);
-  dem2d::write_bodies_csv(path, bed.scene, bed.state);
-  std::fprintf(stderr, "  settled %zu discs in %.1f s, cached in %s\n", n,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), path.c_str());
+  settle_and_cache(bed, 2.0 * deck_dt(bed.scene), free_steps, 12, path, o);
   return bed;
 }
 
@@ -367,6 +386,17 @@ Bed make_bed(std::size_t n, const Options& o) {
   Scene probe = tile.scene;
   probe.material = bed.scene.material;
   bed.dt_s = deck_dt(probe);
+  if (tiles > 1) {
+    // Side by side, the tiles are not yet one settled bed: each was settled against side walls that are
+    // gone, and the seams slump (kinetic energy of order 1e6 J per 1e4 discs, a rebuild every 15 steps).
+    // The bed is settled as a whole like the tile and cached, so every run starts from rest on it.
+    const std::string path = o.cache_dir + "/bed_" + std::to_string(bed.state.body_count) + "_of_" +
+                             std::to_string(per_tile) + ".csv";
+    bed.scene.material = deck_material(kSettleZeta);
+    if (!load_cached(path, bed.state.body_count, bed))
+      settle_and_cache(bed, 2.0 * bed.dt_s, kBedFreeSteps, kBedQuenchCycles, path, o);
+    bed.scene.material = deck_material(kZeta);
+  }
   return bed;
 }
 
