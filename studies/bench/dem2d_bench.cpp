@@ -394,7 +394,7 @@ Bed make_bed(std::size_t n, const Options& o) {
                              std::to_string(per_tile) + ".csv";
     bed.scene.material = deck_material(kSettleZeta);
     if (!load_cached(path, bed.state.body_count, bed))
-      settle_and_cache(bed, 2.0 * bed.dt_s, kBedFreeSteps, kBedQuenchCycles, path, o);
+      settle_and_cache(bed, 2.0 * bed.dt_s, kBedFreeSteps, kBedQuenchCycles, path, o);  // twice the deck's dt
     bed.scene.material = deck_material(kZeta);
   }
   return bed;
