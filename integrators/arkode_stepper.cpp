@@ -724,6 +724,14 @@ struct ArkodeStepper::Impl {
       check(ERKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType");
       check(ERKStepSetInterpolantDegree(mem, 1), "ERKStepSetInterpolantDegree");
     }
+    // Fixed steps have no error test, but arkEvolve still forms N_VWrmsNorm(y_n, ewt) after every step
+    // (its "too much accuracy" check, ignored for fixed steps). Without tolerances ARKODE 6.4 sets every
+    // weight to the smallest normal double, so each product y_i w_i is subnormal: on the Intel Xeon of
+    // this project's machines each such multiply takes a microcode assist, and the ignored norm cost
+    // 2.1 s of a 2000-step bench run at N = 1e4 (4.1e7 elements, 2.9e7 subnormal; measured with a
+    // temporary counter). Unit weights make the same ignored norm an ordinary pass; nothing else reads
+    // them in fixed steps, so the steps are the same bits.
+    if (!choice.adaptive) check(ERKStepWFtolerances(mem, &Impl::unit_weights), "ERKStepWFtolerances");
     if (choice.adaptive) {
       check(ERKStepSStolerances(mem, choice.rtol, choice.atol), "ERKStepSStolerances");
       if (choice.max_step_s > 0.0) check(ERKStepSetMaxStep(mem, choice.max_step_s), "ERKStepSetMaxStep");
@@ -790,6 +798,10 @@ struct ArkodeStepper::Impl {
       forget_arkode_combination();  // y_n+1 is written below
       self.process_step(time, N_VGetArrayPointer(yv));
     });
+  }
+  static int unit_weights(N_Vector, N_Vector ewt, void*) {
+    N_VConst(1.0, ewt);
+    return 0;
   }
   static int root_callback(sunrealtype, N_Vector yv, sunrealtype* gout, void* user) {
     return guarded(user, "root function", [&](Impl& self) { self.gaps(N_VGetArrayPointer(yv), gout); });

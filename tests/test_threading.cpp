@@ -23,6 +23,7 @@
 #include "critical_time_step.hpp"
 #include "force_evaluation.hpp"
 #include "test_support.hpp"
+#include "threads.hpp"
 
 namespace dem2d {
 namespace {
@@ -191,3 +192,14 @@ TEST(Threading, DiscKernelRateFormEqualsGenericBits) {
 
 }  // namespace
 }  // namespace dem2d
+
+// The spin before a thread sleeps is a time (threads.hpp), converted by timing the processor's pause: the
+// count stays within its bounds whatever the timing says (no spin below the old fixed 300, none above
+// 1e5 pauses, about 1 ms here), and a longer time never gives fewer pauses than the minimum.
+TEST(Threading, OmpSpinCountStaysWithinItsBounds) {
+  EXPECT_EQ(dem2d::omp_spin_count_for(0.0), dem2d::kMinOmpSpinCount);
+  EXPECT_EQ(dem2d::omp_spin_count_for(1.0), dem2d::kMaxOmpSpinCount);  // a second: far above the bound
+  const long typical = dem2d::omp_spin_count_for(dem2d::kOmpSpinSeconds);
+  EXPECT_GE(typical, dem2d::kMinOmpSpinCount);
+  EXPECT_LE(typical, dem2d::kMaxOmpSpinCount);
+}

@@ -3,20 +3,31 @@
 // OpenMP threads that spin at barriers without bound (libgomp's default, OMP_WAIT_POLICY=active) lose
 // their time slices to each other when the cores are shared: the threaded pass measured 20-50x slower
 // than the serial one on a loaded 2-core machine, and about as fast as serial or faster with passive
-// waiting (studies/bench/RESULTS.md). Purely passive waiting has its own cost: on this machine a thread
-// that sleeps at once takes about 26 us to start a parallel region and 12 us to leave a barrier, against
-// 3 us when it spins first, and a central-difference step has two regions and a barrier. A short spin
-// (GOMP_SPINCOUNT=300 pause instructions, about 15 us) before sleeping keeps most of the gain and little
-// of the risk: with two threads at N = 1e4 it measured +9% on an idle machine, and within the noise
-// (-12% and +13%) with another process spinning on one of the two cores (round 6 of RESULTS.md).
+// waiting (studies/bench/RESULTS.md). Purely passive waiting has its own cost: a thread that sleeps at
+// once took about 26 us to start a parallel region and 12 us to leave a barrier (AMD EPYC, round 6),
+// against 3 us when it spins first, and a central-difference step has two regions and a barrier. So the
+// programs spin for a bounded time before sleeping. The bound is a time, kOmpSpinSeconds, turned into
+// libgomp's GOMP_SPINCOUNT (pause instructions) by timing the pause on the running processor: a pause
+// takes about 50 ns on the AMD EPYC where the count of 300 (15 us) was first chosen and 11 ns on the
+// Intel Xeon of round 8, where 300 pauses are 3.3 us and two threads at N = 1e4 ran at 1.6e7
+// particle-steps/s against 4.1e7 with 3000 (33 us; RESULTS.md, round 8). With another process spinning
+// on one of the two cores a bounded spin stays short against the scheduler's time slice.
 // libgomp reads the policy once, when it starts, so a program that wants it must re-execute itself.
 #pragma once
 
 namespace dem2d {
 
-// Unless the caller chose a policy or a spin count: sets OMP_WAIT_POLICY=passive and GOMP_SPINCOUNT=300
-// and re-executes the program (returns only if that fails, and then the run carries on with libgomp's
-// defaults).
+inline constexpr double kOmpSpinSeconds = 50e-6;
+inline constexpr long kMinOmpSpinCount = 300;
+inline constexpr long kMaxOmpSpinCount = 100000;
+
+// GOMP_SPINCOUNT for a spin of about the given time on this processor (4000 pauses timed), within
+// [kMinOmpSpinCount, kMaxOmpSpinCount].
+long omp_spin_count_for(double seconds);
+
+// Unless the caller chose a policy or a spin count: sets OMP_WAIT_POLICY=passive and GOMP_SPINCOUNT for a
+// spin of kOmpSpinSeconds, and re-executes the program (returns only if that fails, and then the run
+// carries on with libgomp's defaults).
 void prefer_bounded_omp_wait(char** argv);
 
 // run.threads: 0 means every core. Sets the OpenMP thread count and turns the threaded force pass on
