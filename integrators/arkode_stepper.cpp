@@ -166,7 +166,10 @@ struct ArkodeStepper::Impl {
   int end_calls_expected = 0;
   int end_calls = 0;
   bool fused_valid = false;
-  long fused_misses = 0;  // steps whose end state was not the fused evaluation's (statistics)
+  long fused_misses = 0;
+  // Fixed steps: the error-weight vector unit_weights() last filled with ones (create_memory()).
+  N_Vector unit_weights_of = nullptr;
+  sunindextype unit_weights_length = 0;  // steps whose end state was not the fused evaluation's (statistics)
 
   // Events: the contact branch of every slot (1 in contact, 0 apart), frozen over each step and
   // set from the sign of the overlap at the committed state after it (arkode_stepper.hpp).
@@ -352,6 +355,9 @@ struct ArkodeStepper::Impl {
     if (filled) *filled = d != nullptr;
     req.record_normal_force = false;    // not used by the adapter
     req.record_shear_force = remember;  // the projection reads it; stages do not
+    // A stage that is not kept writes du_s/dt straight into ARKODE's derivative (a kept one may be
+    // served again from the cache, so its rates stay in res).
+    if (d && !remember) req.shear_rate_out = d->D + 6 * n;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     finish_derivative(req);
     ++own.force_evaluations;
@@ -428,10 +434,12 @@ struct ArkodeStepper::Impl {
                      derivative_of(d, f, begin, std::min(n, begin + kChunk));
                    });
     }
-    const double* rate = r.shear_rate_m_s.data();
-    double* Du = D + 6 * n;
-    parallel_for(static_cast<std::ptrdiff_t>(k), threaded_length(k),
-                 [=](std::ptrdiff_t j) { Du[j] = rate[j]; });
+    if (r.shear_rate_m_s.size() == k) {  // empty: the pass wrote them into D (ForceRequest::shear_rate_out)
+      const double* rate = r.shear_rate_m_s.data();
+      double* Du = D + 6 * n;
+      parallel_for(static_cast<std::ptrdiff_t>(k), threaded_length(k),
+                   [=](std::ptrdiff_t j) { Du[j] = rate[j]; });
+    }
     D[6 * n + k] = r.damping_power_w;
     D[6 * n + k + 1] = r.slip_power_w;
     D[6 * n + k + 2] = r.external_power_w;
@@ -588,6 +596,7 @@ struct ArkodeStepper::Impl {
     N_VDestroy(y);
     wrap_state(" for the resized state");
     cache_valid = false;
+    unit_weights_of = nullptr;  // ERKStepResize clones a new error-weight vector
     check(ERKStepResize(mem, y, 1.0, t, nullptr, nullptr), "ERKStepResize (after a contact list rebuild)");
     forget_arkode_combination();
     ++own.resizes;
@@ -703,6 +712,7 @@ struct ArkodeStepper::Impl {
   void create_memory(double t0) {
     if (mem) ERKStepFree(&mem);
     mem = ERKStepCreate(&Impl::rhs_callback, t0, y, ctx);
+    unit_weights_of = nullptr;
     forget_arkode_combination();
     if (!mem) throw std::runtime_error("ARKODE: ERKStepCreate failed (out of memory?)");
     check(ERKStepSetErrHandlerFn(mem, &Impl::error_callback, this), "ERKStepSetErrHandlerFn");
@@ -799,8 +809,14 @@ struct ArkodeStepper::Impl {
       self.process_step(time, N_VGetArrayPointer(yv));
     });
   }
-  static int unit_weights(N_Vector, N_Vector ewt, void*) {
+  // ARKODE calls it after every step; the weights are written once per error-weight vector (ARKODE writes
+  // that vector only here; a new memory or an ERKStepResize clones a new one and resets unit_weights_of).
+  static int unit_weights(N_Vector, N_Vector ewt, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    if (self->unit_weights_of == ewt && self->unit_weights_length == N_VGetLength(ewt)) return 0;
     N_VConst(1.0, ewt);
+    self->unit_weights_of = ewt;
+    self->unit_weights_length = N_VGetLength(ewt);
     return 0;
   }
   static int root_callback(sunrealtype, N_Vector yv, sunrealtype* gout, void* user) {

@@ -254,7 +254,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   const BoundaryScatter boundary = kStore ? *out.boundary : BoundaryScatter{};
   std::size_t boundary_pos = kStore ? first_boundary_at(boundary, out.begin) : 0;
   ContactHistory* new_history = kRate ? nullptr : out.new_history;  // may be history itself
-  double* __restrict shear_rate = kRate ? result.shear_rate_m_s.data() : nullptr;
+  double* __restrict shear_rate = kRate ? shear_rate_target(request, result) : nullptr;
   const double* shear_state = request.shear_displacement_m;  // rate form: u_s per slot
   double* normal_force_out = out.normal_force;
   double* shear_force_out = out.shear_force;

@@ -30,7 +30,7 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
   const double* v = state.velocity;
   double* __restrict f = out.force;
   ContactHistory* new_history = kIncrement ? out.new_history : nullptr;  // may be history itself
-  double* __restrict shear_rate = kIncrement ? nullptr : result.shear_rate_m_s.data();
+  double* __restrict shear_rate = kIncrement ? nullptr : shear_rate_target(request, result);
   const double* shear_state = request.shear_displacement_m;  // rate form: u_s per slot
   const std::array<Wall, 4> walls = scene.domain.walls();
 

@@ -112,6 +112,7 @@ struct PassContext {
   double* normal_force;  // null: not recorded
   double* shear_force;   // null: not recorded (nor phase)
   ContactPhase* phase;
+  double* shear_rate;     // rate form: du_s/dt per slot (shear_rate_target)
   double* scatter_force;  // serial: add straight into the generalized force
   SlotForce* slot_force;  // threaded: store per slot, gathered later
   std::uint8_t* slot_active;
@@ -160,7 +161,7 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
               ctx.phase[k] = ContactPhase::apart;
             }
             if (increment) r.new_history[k] = ContactHistory{};
-            if (!increment) r.shear_rate_m_s[k] = 0.0;
+            if (!increment) ctx.shear_rate[k] = 0.0;
             if (ctx.slot_active) ctx.slot_active[k] = 0;
             k += 1;
             continue;
@@ -241,7 +242,7 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
         ctx.phase[slot] = ContactPhase::apart;
       }
       if (increment) r.new_history[slot] = ContactHistory{};
-      if (!increment) r.shear_rate_m_s[slot] = 0.0;
+      if (!increment) ctx.shear_rate[slot] = 0.0;
       if (ctx.slot_active) ctx.slot_active[slot] = 0;
       const bool had_force = carried_force(prev);
       const bool touching = request.contact_mode ? request.contact_mode[slot] && cp.overlap_m != kNoContact
@@ -335,7 +336,7 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
         h.shear_damping_force_n = ft.damping_n;
         h.shear_spring_force_n = ft.spring_n;
       } else {
-        r.shear_rate_m_s[slot] = ft.shear_rate_m_s;
+        ctx.shear_rate[slot] = ft.shear_rate_m_s;
         acc.damping_power_w -= fn.damping_n * v_n + ft.damping_n * v_t;
         if (ft.sliding) acc.slip_power_w += ft.slip_power_w;
       }
@@ -496,7 +497,10 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       (request.form != ShearForm::increment || request.history != request.history_in_place))
     throw std::logic_error(
         "evaluate_forces: history_in_place needs the increment form and history set to it");
-  if (request.form == ShearForm::rate) r.shear_rate_m_s.resize(n_slots);
+  if (request.form == ShearForm::rate && !request.shear_rate_out)
+    r.shear_rate_m_s.resize(n_slots);
+  else
+    r.shear_rate_m_s.clear();
   if (request.project_shear) r.projected_shear_m.resize(n_slots);
   r.contacts.clear();
 
@@ -551,6 +555,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.shear_force = request.record_shear_force ? r.shear_force_n.data() : nullptr;
   ctx.phase = request.record_shear_force ? r.phase.data() : nullptr;
   ctx.scatter_force = nullptr;
+  ctx.shear_rate = request.form == ShearForm::rate ? shear_rate_target(request, r) : nullptr;
   ctx.slot_force = nullptr;
   ctx.slot_active = nullptr;
 

@@ -70,6 +70,9 @@ struct ForceRequest {
   // commits every evaluation anyway; in place, it needs one history array instead of two and the pass
   // writes into the cache lines it has just read.
   ContactHistory* history_in_place = nullptr;
+  // Rate form: where du_s/dt goes, one per slot (the ARKODE adapter: its derivative vector, which saves
+  // a copy per stage); null: ForceResult::shear_rate_m_s.
+  double* shear_rate_out = nullptr;
 };
 
 // Where a slot stands in the Coulomb law: apart (overlap <= 0), sticking (|F_s| below the cap) or
@@ -91,7 +94,7 @@ struct ForceResult {
   std::vector<double>
       generalized_force;  // 3N: fx, fy (N/m), torque (N m/m); gravity and loads on free bodies
   std::vector<ContactHistory> new_history;  // per slot (increment form: what to commit)
-  std::vector<double> shear_rate_m_s;       // per slot (rate form)
+  std::vector<double> shear_rate_m_s;       // per slot (rate form; empty with shear_rate_out)
   std::vector<double> projected_shear_m;    // per slot, u_s' (project_shear)
   double projection_released_j = 0.0;       // sum of ks (u_s^2 - u_s'^2) / 2 over the changed slots
   bool projection_changed = false;          // some u_s' != u_s
@@ -113,6 +116,11 @@ struct ForceResult {
   double max_overlap_ratio = 0.0;  // overlap / smaller characteristic radius
   std::uint32_t max_overlap_body = 0;
 };
+
+// Where the rate form writes du_s/dt: ForceRequest::shear_rate_out, or the result's array.
+inline double* shear_rate_target(const ForceRequest& request, ForceResult& result) {
+  return request.shear_rate_out ? request.shear_rate_out : result.shear_rate_m_s.data();
+}
 
 // A contact's force on B, minus it on A, with the torques of the contact point's arms from each
 // centroid: added into the generalized force (serial pass) or stored per slot (threaded pass).
