@@ -34,7 +34,7 @@ CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& i
       plain_discs_(is_plain_disc_scene(scene)) {
   list_.skin_m = settings_.skin_m > 0.0 ? settings_.skin_m : default_skin(scene_);
   const std::size_t n = state_.body_count;
-  velocity_next_.assign(3 * n, 0.0);
+  next_.resize(n);
   if (settings_.dashpot == DashpotVelocity::extrapolated) dashpot_velocity_.assign(3 * n, 0.0);
   external_prev_.assign(3 * table_.special.size(), 0.0);
   external_now_.assign(3 * table_.special.size(), 0.0);
@@ -57,7 +57,7 @@ double CentralDifference::load_scale(double time_s) const {
 
 bool CentralDifference::threaded() const { return loop_threaded(state_.body_count, kMinParallelBodies); }
 
-void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
+void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row, bool drift) {
   const StateView view = state_.view();
   if (rebuild) {
     // The committed history is remapped in place: one history array at the peak, not two.
@@ -90,7 +90,13 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
   in.table = &table_;
   in.x = view.position;
   in.v = view.velocity;
-  in.velocity_next = velocity_next_.data();
+  in.velocity_next = next_.velocity();
+  const bool test_ready = list_.rebuild_test_ready(scene_, state_.body_count);  // after any rebuild above
+  if (drift) {
+    in.position_next = next_.position();
+    in.rebuild_ready = test_ready;
+    in.rebuild_test = list_.rebuild_test();
+  }
   in.dashpot_next = extrapolated ? dashpot_velocity_.data() : nullptr;
   in.external_prev = external_prev_.data();
   in.external_now = external_now_.data();
@@ -130,13 +136,16 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row) {
   row_.max_overlap_body = result_.max_overlap_body;
   if (in.full_row) sums.monitors.finish(row_);
   check_row(row_, scene_);
+  // Only now: a blow-up above leaves the stepper at step n (state_ is x_n and v_{n-1/2} until the swap).
+  drift_pending_ = drift;
+  drift_rebuild_ = drift && (!test_ready || sums.moved != 0);
 }
 
 bool CentralDifference::kick_drift() {
   const std::size_t n = state_.body_count;
   double* __restrict x = state_.position();
   double* __restrict v = state_.velocity();
-  const double* __restrict vn = velocity_next_.data();
+  const double* __restrict vn = next_.velocity();
   const double dt = settings_.dt_s;
   const bool ready = list_.rebuild_test_ready(scene_, n);
   const ContactList::RebuildTest test = list_.rebuild_test();
@@ -167,16 +176,30 @@ bool CentralDifference::kick_drift() {
 
 void CentralDifference::advance_to(std::uint64_t target) {
   // The row's instantaneous terms only for the row the caller can read, at the target.
+  // Each step but the last has its drift fused into the body pass of the step before (evaluate(drift)):
+  // the bodies' x_{n+1} is formed while their forces and velocities are in cache, as kick_drift() forms
+  // it (the same bits), and the two buffers swap. The last step leaves x_target in state_, so every
+  // reader between calls sees what it did before. Measured effect: studies/bench/RESULTS.md, round 8.
   while (step_ < target) {
-    const bool rebuild = kick_drift();
-    evaluate(false, rebuild, step_ == target);
+    bool rebuild = false;
+    if (drift_pending_) {
+      std::swap(state_.data, next_.data);  // x_{n+1} and v_{n+1/2} become the state
+      ++step_;
+      rebuild = drift_rebuild_;
+      drift_pending_ = false;
+    } else {
+      rebuild = kick_drift();
+    }
+    const bool last = step_ == target;
+    evaluate(false, rebuild, last, !last);
   }
 }
 
 BodyStateArray CentralDifference::synchronized_state() const {
   BodyStateArray s = state_;
   double* v = s.velocity();
-  for (std::size_t k = 0; k < 3 * s.body_count; ++k) v[k] = 0.5 * (v[k] + velocity_next_[k]);
+  const double* vn = next_.velocity();
+  for (std::size_t k = 0; k < 3 * s.body_count; ++k) v[k] = 0.5 * (v[k] + vn[k]);
   return s;
 }
 
@@ -200,7 +223,7 @@ CentralDifferenceCheckpoint CentralDifference::checkpoint() const {
   c.evaluations = evaluations_;
   c.dt_s = settings_.dt_s;
   c.state = state_;
-  c.velocity_next = velocity_next_;
+  c.velocity_next.assign(next_.velocity(), next_.velocity() + 3 * state_.body_count);
   // a_n of free bodies and the external forces at n, in the checkpoint's 3N form (zero elsewhere).
   const std::size_t n = state_.body_count;
   c.acceleration_prev.assign(3 * n, 0.0);
@@ -248,13 +271,14 @@ void CentralDifference::restore(const CentralDifferenceCheckpoint& c) {
   step_ = c.step;
   evaluations_ = c.evaluations;
   state_ = c.state;
-  velocity_next_ = c.velocity_next;
+  std::copy(c.velocity_next.begin(), c.velocity_next.end(), next_.velocity());
+  drift_pending_ = false;
   for (std::size_t j = 0; j < table_.special.size(); ++j)
     for (int k = 0; k < 3; ++k) external_prev_[3 * j + k] = c.external_prev[3 * table_.special[j] + k];
   // The next step's dashpot velocities, v_{n+1/2} + dt a_n / 2 (as the body pass computes them).
   if (!dashpot_velocity_.empty())
     for (std::size_t k = 0; k < 3 * n; ++k)
-      dashpot_velocity_[k] = velocity_next_[k] + 0.5 * settings_.dt_s * c.acceleration_prev[k];
+      dashpot_velocity_[k] = next_.velocity()[k] + 0.5 * settings_.dt_s * c.acceleration_prev[k];
   restored_acceleration_ = c.acceleration_prev;  // for a checkpoint before the next evaluation
   list_.restore(c.slots, c.skin_m, c.build_count, c.reference_position);
   history_ = c.history;

@@ -73,7 +73,9 @@ class CentralDifference : public Stepper {
  private:
   // Evaluates at the current state (rebuilding the contact list first when asked) and kicks; full_row:
   // with the row's instantaneous terms (central_difference_bodies.hpp, BodyPassInput::full_row).
-  void evaluate(bool startup, bool rebuild, bool full_row);
+  // drift: the body pass also forms x_{n+1} = x_n + dt v_{n+1/2} into next_ and tests it for a rebuild
+  // (drift_pending_), for a step that is not the last of advance_to().
+  void evaluate(bool startup, bool rebuild, bool full_row, bool drift = false);
   // x_{n+1} = x_n + dt v_{n+1/2}; returns whether the contact list must be rebuilt there.
   bool kick_drift();
   double load_scale(double time_s) const;
@@ -85,7 +87,11 @@ class CentralDifference : public Stepper {
   BodyStateArray state_;  // x_n and v_{n-1/2}
   BodyDynamicsTable table_;
   bool plain_discs_ = false;  // is_plain_disc_scene(): history committed in place by the disc kernels
-  std::vector<double> velocity_next_;     // v_{n+1/2}
+  // velocity(): v_{n+1/2}. position(): x_{n+1} while drift_pending_ (the step's drift was fused into the
+  // body pass; advance_to() then swaps next_ and state_ instead of a pass of its own over the bodies).
+  BodyStateArray next_;
+  bool drift_pending_ = false;
+  bool drift_rebuild_ = false;  // with drift_pending_: the contact list must be rebuilt at x_{n+1}
   std::vector<double> dashpot_velocity_;  // extrapolated dashpot: v_{n+1/2} + dt a_n / 2 for the next step
   // External generalized force at n-1 (loads; minus contact force on movers), 3 per special body of
   // table_; external_now_ at n.

@@ -25,6 +25,7 @@ void BodyPassSums::add(const BodyPassSums& p) {
   monitors.max_v = std::max(monitors.max_v, p.monitors.max_v);
   monitors.n_free += p.monitors.n_free;
   probe += p.probe;
+  moved |= p.moved;
 }
 
 namespace {
@@ -132,6 +133,21 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
   sums = s;
 }
 
+// The fused drift of bodies [begin, end) once their v_{n+1/2} is written: x_{n+1} = x_n + dt v_{n+1/2},
+// the operations of CentralDifference::kick_drift(), then its rebuild test at x_{n+1}. (A function of its
+// own: the body loop's restrict pointers do not outlive it.)
+void drift(const BodyPassInput& in, std::size_t begin, std::size_t end, BodyPassSums& s) {
+  const double* __restrict x = in.x;
+  const double* __restrict vn = in.velocity_next;
+  double* __restrict xn = in.position_next;
+  const double dt = in.dt_s;
+  for (std::size_t k = 3 * begin; k < 3 * end; ++k) xn[k] = x[k] + dt * vn[k];
+  if (!in.rebuild_ready) return;
+  int moved = 0;
+  for (std::size_t i = begin; i < end; ++i) moved |= in.rebuild_test.moved(xn, i) ? 1 : 0;
+  s.moved |= moved;
+}
+
 }  // namespace
 
 void central_difference_bodies(void* input, double* f, std::size_t begin, std::size_t end, std::size_t part) {
@@ -147,6 +163,7 @@ void central_difference_bodies(void* input, double* f, std::size_t begin, std::s
   else
     in.dashpot_next ? bodies<false, true, false>(in, f, begin, end, s)
                     : bodies<false, false, false>(in, f, begin, end, s);
+  if (in.position_next) drift(in, begin, end, s);
 }
 
 }  // namespace dem2d

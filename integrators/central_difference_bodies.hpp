@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "body_dynamics.hpp"
+#include "contact_list.hpp"
 #include "energy_ledger.hpp"
 #include "scene.hpp"
 
@@ -37,6 +38,7 @@ struct BodyPassSums {
   double work_j = 0.0;
   MonitorSums monitors;
   double probe = 0.0;  // without the row's terms: the sum of v_{n+1/2}, finite unless the state is not
+  int moved = 0;       // fused drift: some body of the part moved far enough for a rebuild
   void add(const BodyPassSums& part);
 };
 
@@ -57,6 +59,12 @@ struct BodyPassInput {
   // probe for non-finite states, so a blow-up is still caught at the step it happens.
   bool full_row = true;
   BodyPassSums* parts = nullptr;  // one per part
+  // Fused drift (CentralDifference::advance_to): after the kick, x_{n+1} = x_n + dt v_{n+1/2} into
+  // position_next (3N; null: no drift), and, when rebuild_ready, the rebuild test at x_{n+1} into the
+  // part's moved.
+  double* position_next = nullptr;
+  bool rebuild_ready = false;
+  ContactList::RebuildTest rebuild_test{};
 };
 
 // ForceRequest::body_hook's function, context a BodyPassInput.
