@@ -82,8 +82,9 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row, bool
   if (extrapolated && !startup) req.dashpot_velocity = dashpot_velocity_.data();
   // The kick and the ledger's body terms run inside the pass, on each chunk of bodies as soon as its
   // forces are final (central_difference_bodies.hpp). The dashpot velocities of this step are read by
-  // the pass's slot loop, which is over before any chunk is finished, so the next step's may be written
-  // into the same array.
+  // the pass's slots, and none is read after its body's chunk is finished (the streamed serial pass runs
+  // the chunks behind the slots; the threaded passes after all of them), so the next step's may be
+  // written into the same array.
   body_parts_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), BodyPassSums{});
   BodyPassInput in;
   in.scene = &scene_;

@@ -283,13 +283,14 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
   c.has_dashpot_velocity = request.dashpot_velocity != nullptr;
   c.project = kRate && request.project_shear;
   double* __restrict projected = c.project ? result.projected_shear_m.data() : nullptr;
-  double released = 0.0;
-  bool changed = false;
+  double released = acc.projection_released_j;
+  bool changed = acc.projection_changed;
   const double ks = c.ks;
 
-  double spring_j = 0.0, damping_j = 0.0, slip_j = 0.0;
-  double damping_w = 0.0, slip_w = 0.0;  // rate form
-  std::size_t active = 0;
+  // Continuing acc's sums (a pass in several calls adds in slot order, as one call does).
+  double spring_j = acc.spring_energy_j, damping_j = acc.damping_increment_j, slip_j = acc.slip_increment_j;
+  double damping_w = acc.damping_power_w, slip_w = acc.slip_power_w;  // rate form
+  std::size_t active = acc.active_contacts;
   double max_ratio = acc.max_overlap_ratio;
   std::uint32_t max_body = acc.max_overlap_body;
 
@@ -409,19 +410,17 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       }
     }
   }
-  // The local sums (kept in registers by the loop) into the accumulator, once.
-  ForceAccumulator part;
-  part.spring_energy_j = spring_j;
-  part.damping_increment_j = damping_j;
-  part.slip_increment_j = slip_j;
-  part.damping_power_w = damping_w;
-  part.slip_power_w = slip_w;
-  part.active_contacts = active;
-  part.max_overlap_ratio = max_ratio;
-  part.max_overlap_body = max_body;
-  part.projection_released_j = released;  // 0 unless c.project
-  part.projection_changed = changed;
-  merge_into(acc, part);
+  // The local sums (kept in registers by the loop) back into the accumulator, once.
+  acc.spring_energy_j = spring_j;
+  acc.damping_increment_j = damping_j;
+  acc.slip_increment_j = slip_j;
+  acc.damping_power_w = damping_w;
+  acc.slip_power_w = slip_w;
+  acc.active_contacts = active;
+  acc.max_overlap_ratio = max_ratio;
+  acc.max_overlap_body = max_body;
+  acc.projection_released_j = released;  // unchanged unless c.project
+  acc.projection_changed = changed;
 }
 
 }  // namespace

@@ -43,9 +43,10 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
   const bool tangential = co.tangential;
 
   // Local sums (the accumulator is written once at the end, so the loop keeps them in registers).
-  double spring_j = 0.0, damping_j = 0.0, slip_j = 0.0;
-  double damping_w = 0.0, slip_w = 0.0;  // rate form
-  std::size_t active = 0;
+  // Continuing acc's sums (a pass in several calls adds in slot order, as one call does).
+  double spring_j = acc.spring_energy_j, damping_j = acc.damping_increment_j, slip_j = acc.slip_increment_j;
+  double damping_w = acc.damping_power_w, slip_w = acc.slip_power_w;  // rate form
+  std::size_t active = acc.active_contacts;
   double max_ratio = acc.max_overlap_ratio;
   std::uint32_t max_body = acc.max_overlap_body;
 
@@ -218,17 +219,15 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
       if (sliding) slip_w += ft_slip_w;
     }
   }
-  // The local sums (kept in registers by the loop) into the accumulator, once.
-  ForceAccumulator part;
-  part.spring_energy_j = spring_j;
-  part.damping_increment_j = damping_j;
-  part.slip_increment_j = slip_j;
-  part.damping_power_w = damping_w;
-  part.slip_power_w = slip_w;
-  part.active_contacts = active;
-  part.max_overlap_ratio = max_ratio;
-  part.max_overlap_body = max_body;
-  merge_into(acc, part);
+  // The local sums (kept in registers by the loop) back into the accumulator, once.
+  acc.spring_energy_j = spring_j;
+  acc.damping_increment_j = damping_j;
+  acc.slip_increment_j = slip_j;
+  acc.damping_power_w = damping_w;
+  acc.slip_power_w = slip_w;
+  acc.active_contacts = active;
+  acc.max_overlap_ratio = max_ratio;
+  acc.max_overlap_body = max_body;
 }
 
 }  // namespace

@@ -379,6 +379,8 @@ inline void add_body_loads(const Scene& scene, const StateView& state, const For
 
 // Bodies [begin, end) after their contact forces are final: the caller's hook, or gravity and loads.
 constexpr std::size_t kBodyChunk = 1024;
+// Slots per segment of the streamed serial disc pass (about 1000 bodies at 2 slots per disc).
+constexpr std::size_t kStreamSlots = 2048;
 void finish_bodies(const Scene& scene, const StateView& state, const ForceRequest& request, double* f,
                    std::size_t begin, std::size_t end, std::size_t part, Accumulator& acc) {
   const BodyForceHook& hook = request.body_hook;
@@ -568,14 +570,38 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     r.generalized_force.assign(3 * n, 0.0);
     double* f = r.generalized_force.data();
     DiscPassOutput out;
-    out.end = n_slots;
     out.force = f;
     out.normal_force = ctx.normal_force;
     out.shear_force = ctx.shear_force;
     out.phase = ctx.phase;
     out.new_history = new_history;
-    evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
-    finish_bodies(scene, state, request, f, 0, n, 0, total);
+    // Streamed: the slots in segments, and after each segment the bodies whose forces are final, while
+    // their forces and velocities are still in cache. Slots are sorted by body A and every pair has
+    // B > A, so no slot after slot k touches a body below slot k's A. The hook sees the same consecutive
+    // chunks in body order and every sum continues in slot or body order, so the bits are those of one
+    // pass over all slots followed by one over all bodies. Measured effect: studies/bench/RESULTS.md,
+    // round 8.
+    if (ws.stream_list != &list || ws.stream_build != list.build_count || ws.stream_slots != n_slots) {
+      ws.stream_ordered = std::all_of(list.slots.begin(), list.slots.end(), [](const ContactSlot& s) {
+        return s.key.is_wall() || s.key.body_b > s.key.body_a;
+      });
+      ws.stream_list = &list;
+      ws.stream_build = list.build_count;
+      ws.stream_slots = n_slots;
+    }
+    const std::size_t segment = ws.stream_ordered ? kStreamSlots : std::max<std::size_t>(n_slots, 1);
+    std::size_t finished = 0;  // bodies [0, finished) are done
+    for (std::size_t k0 = 0; k0 < n_slots; k0 += segment) {
+      out.begin = k0;
+      out.end = std::min(n_slots, k0 + segment);
+      evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
+      const std::size_t ready = out.end < n_slots ? list.slots[out.end].key.body_a : n;
+      if (ready >= finished + kBodyChunk) {
+        finish_bodies(scene, state, request, f, finished, ready, 0, total);
+        finished = ready;
+      }
+    }
+    finish_bodies(scene, state, request, f, finished, n, 0, total);
   } else if (!threaded) {
     if (place)
       place_range(scene, state, ws, 0, scene.primitives.size());
