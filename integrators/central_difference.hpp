@@ -91,7 +91,7 @@ class CentralDifference : public Stepper {
   // body pass; advance_to() then swaps next_ and state_ instead of a pass of its own over the bodies).
   BodyStateArray next_;
   bool drift_pending_ = false;
-  bool drift_rebuild_ = false;  // with drift_pending_: the contact list must be rebuilt at x_{n+1}
+  bool drift_rebuild_ = false;            // with drift_pending_: the contact list must be rebuilt at x_{n+1}
   std::vector<double> dashpot_velocity_;  // extrapolated dashpot: v_{n+1/2} + dt a_n / 2 for the next step
   // External generalized force at n-1 (loads; minus contact force on movers), 3 per special body of
   // table_; external_now_ at n.

@@ -21,6 +21,8 @@ namespace dem2d {
 namespace {
 
 constexpr std::size_t kL = kDiscLanes;
+constexpr std::size_t kPrefetchSlots =
+    256;  // how far ahead the gather prefetches slots, history and bodies B
 const ContactHistory kNoHistory{};
 
 // One block: what the gather writes (indices and per-slot coefficients), what the law pass writes.
@@ -305,6 +307,26 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       L.wall[j] = 0;
       L.history[j] = &kNoHistory;
       L.u_state[j] = 0.0;
+    }
+    // Prefetch the block kPrefetchSlots ahead: its slots and history, and its bodies B (bodies A come in
+    // ascending order, which the hardware prefetcher follows; a body B lies up to a few rows of the bed
+    // ahead). At 1e6 discs, where every stream comes from memory, one thread measured 1.12e7/1.16e7 ->
+    // 1.27e7/1.26e7 particle-steps/s (alternating runs; RESULTS.md, round 8).
+    if (k0 + kPrefetchSlots + kL <= out.end) {
+      const char* ps = reinterpret_cast<const char*>(slots.data() + k0 + kPrefetchSlots);
+      for (std::size_t byte = 0; byte < kL * sizeof(ContactSlot); byte += 64) __builtin_prefetch(ps + byte);
+      if (history) {
+        const char* ph = reinterpret_cast<const char*>(history + k0 + kPrefetchSlots);
+        for (std::size_t byte = 0; byte < kL * sizeof(ContactHistory); byte += 64)
+          __builtin_prefetch(ph + byte, 1);
+      }
+      for (std::size_t j = 0; j < kL; j += 2) {
+        const ContactSlot& ahead = slots[k0 + kPrefetchSlots + j];
+        const std::uint32_t b = ahead.key.body_b == kWallBody ? ahead.key.body_a : ahead.key.body_b;
+        __builtin_prefetch(c.x + 3 * b);
+        __builtin_prefetch(c.v + 3 * b);
+        __builtin_prefetch(c.dv + 3 * b);
+      }
     }
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
