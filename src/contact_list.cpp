@@ -233,6 +233,8 @@ void ContactList::finish_build(const StateView& state, std::vector<std::int64_t>
   const std::vector<ContactKey>& old = old_keys_;
   previous_index.resize(slots.size());
   const std::size_t n_slots = slots.size();
+  const bool hot_fits = state.body_count < kHotWall;
+  hot.resize(hot_fits ? n_slots : 0);
   const int threads = build_threads > 1 ? build_threads : 1;
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
@@ -246,6 +248,7 @@ void ContactList::finish_build(const StateView& state, std::vector<std::int64_t>
     for (std::size_t k = begin; k < end; ++k) {
       while (i < old.size() && old[i] < slots[k].key) ++i;
       previous_index[k] = i < old.size() && old[i] == slots[k].key ? static_cast<std::int64_t>(i) : -1;
+      if (hot_fits) hot[k] = hot_slot_of(slots[k]);
     }
   }
   reference_position_.assign(state.position, state.position + 3 * state.body_count);
@@ -261,6 +264,12 @@ void ContactList::build(const Scene& scene, const StateView& state, std::vector<
 void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_skin_m,
                           std::uint64_t saved_build_count, std::vector<double> saved_reference_position) {
   slots = std::move(saved_slots);
+  hot.clear();
+  const bool hot_fits = std::all_of(slots.begin(), slots.end(), [](const ContactSlot& s) {
+    return s.key.body_a < kHotWall && (s.key.is_wall() || s.key.body_b < kHotWall);
+  });
+  if (hot_fits)
+    for (const ContactSlot& s : slots) hot.push_back(hot_slot_of(s));
   skin_m = saved_skin_m;
   build_count = saved_build_count;
   reference_position_ = std::move(saved_reference_position);

@@ -65,9 +65,27 @@ inline bool carried_force(const ContactHistory& h) {
   return h.normal_damping_force_n != 0.0 || h.shear_damping_force_n != 0.0 || h.shear_spring_force_n != 0.0;
 }
 
+// The fields of a slot that the plain-disc lanes read per step (disc_force_lanes.cpp), packed into 24 bytes
+// instead of ContactSlot's 56: at 1e6 discs the slots are streamed from memory every step. b_or_wall is
+// body B, or kHotWall | wall index for a wall slot.
+struct HotSlot {
+  std::uint32_t a = 0;
+  std::uint32_t b_or_wall = 0;
+  double normal_damping_n_s_m = 0.0;
+  double shear_damping_n_s_m = 0.0;
+};
+inline constexpr std::uint32_t kHotWall = 0x80000000u;
+inline HotSlot hot_slot_of(const ContactSlot& s) {
+  return {s.key.body_a, s.key.is_wall() ? kHotWall | s.primitive_b : s.key.body_b, s.normal_damping_n_s_m,
+          s.shear_damping_n_s_m};
+}
+
 class ContactList {
  public:
   std::vector<ContactSlot> slots;
+  // hot_slot_of(slots[k]), written by every build and restore; empty when some body index does not fit
+  // below kHotWall (the lanes then read slots).
+  std::vector<HotSlot> hot;
   double skin_m = 0.0;
   std::uint64_t build_count = 0;
   // Plain-disc scenes: find candidates on the dense grid of disc_pairs.hpp (the same slots as the hashed

@@ -251,6 +251,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
                 const ForceRequest& request, const double* radius_m, const DiscPassOutput& out,
                 ForceResult& result, ForceAccumulator& acc) {
   const std::vector<ContactSlot>& slots = list.slots;
+  const HotSlot* hot = list.hot.size() == slots.size() ? list.hot.data() : nullptr;
   const ContactHistory* history = request.history;
   double* __restrict f = out.force;
   const BoundaryScatter boundary = kStore ? *out.boundary : BoundaryScatter{};
@@ -312,17 +313,17 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
     // ascending order, which the hardware prefetcher follows; a body B lies up to a few rows of the bed
     // ahead). At 1e6 discs, where every stream comes from memory, one thread measured 1.12e7/1.16e7 ->
     // 1.27e7/1.26e7 particle-steps/s (alternating runs; RESULTS.md, round 8).
-    if (k0 + kPrefetchSlots + kL <= out.end) {
-      const char* ps = reinterpret_cast<const char*>(slots.data() + k0 + kPrefetchSlots);
-      for (std::size_t byte = 0; byte < kL * sizeof(ContactSlot); byte += 64) __builtin_prefetch(ps + byte);
+    if (hot && k0 + kPrefetchSlots + kL <= out.end) {
+      const char* ps = reinterpret_cast<const char*>(hot + k0 + kPrefetchSlots);
+      for (std::size_t byte = 0; byte < kL * sizeof(HotSlot); byte += 64) __builtin_prefetch(ps + byte);
       if (history) {
         const char* ph = reinterpret_cast<const char*>(history + k0 + kPrefetchSlots);
         for (std::size_t byte = 0; byte < kL * sizeof(ContactHistory); byte += 64)
           __builtin_prefetch(ph + byte, 1);
       }
       for (std::size_t j = 0; j < kL; j += 2) {
-        const ContactSlot& ahead = slots[k0 + kPrefetchSlots + j];
-        const std::uint32_t b = ahead.key.body_b == kWallBody ? ahead.key.body_a : ahead.key.body_b;
+        const HotSlot& ahead = hot[k0 + kPrefetchSlots + j];
+        const std::uint32_t b = (ahead.b_or_wall & kHotWall) != 0 ? ahead.a : ahead.b_or_wall;
         __builtin_prefetch(c.x + 3 * b);
         __builtin_prefetch(c.v + 3 * b);
         __builtin_prefetch(c.dv + 3 * b);
@@ -330,14 +331,14 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
     }
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
-      const ContactSlot& slot = slots[k];
-      const std::uint32_t a = slot.key.body_a;
-      const std::uint32_t b = slot.key.body_b;
-      const bool wall = b == kWallBody;
+      const HotSlot slot = hot ? hot[k] : hot_slot_of(slots[k]);
+      const std::uint32_t a = slot.a;
+      const bool wall = (slot.b_or_wall & kHotWall) != 0;
+      const std::uint32_t b = wall ? kWallBody : slot.b_or_wall;
       L.a[j] = a;
       L.b[j] = b;
       L.b_or_a[j] = wall ? a : b;
-      L.wall[j] = wall ? slot.primitive_b : 0;
+      L.wall[j] = wall ? slot.b_or_wall & ~kHotWall : 0;
       L.is_wall[j] = wall ? 1.0 : 0.0;
       L.cn[j] = slot.normal_damping_n_s_m;
       L.cs[j] = slot.shear_damping_n_s_m;
