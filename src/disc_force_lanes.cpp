@@ -434,14 +434,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
     }
   }
   // The local sums (kept in registers by the loop) back into the accumulator, once.
-  acc.spring_energy_j = spring_j;
-  acc.damping_increment_j = damping_j;
-  acc.slip_increment_j = slip_j;
-  acc.damping_power_w = damping_w;
-  acc.slip_power_w = slip_w;
-  acc.active_contacts = active;
-  acc.max_overlap_ratio = max_ratio;
-  acc.max_overlap_body = max_body;
+  store_slot_sums(acc, spring_j, damping_j, slip_j, damping_w, slip_w, active, max_ratio, max_body);
   acc.projection_released_j = released;  // unchanged unless c.project
   acc.projection_changed = changed;
 }

@@ -154,6 +154,20 @@ struct ForceAccumulator {
   bool projection_changed = false;
 };
 
+// A slot pass's running sums (kept in locals through its loop, started from acc's) back into acc.
+inline void store_slot_sums(ForceAccumulator& acc, double spring_j, double damping_j, double slip_j,
+                            double damping_w, double slip_w, std::size_t active, double max_ratio,
+                            std::uint32_t max_body) {
+  acc.spring_energy_j = spring_j;
+  acc.damping_increment_j = damping_j;
+  acc.slip_increment_j = slip_j;
+  acc.damping_power_w = damping_w;
+  acc.slip_power_w = slip_w;
+  acc.active_contacts = active;
+  acc.max_overlap_ratio = max_ratio;
+  acc.max_overlap_body = max_body;
+}
+
 // Adds part's sums into into; the maximum overlap stays into's unless part's is larger (the first
 // maximum in slot order when parts are merged in slot order).
 void merge_into(ForceAccumulator& into, const ForceAccumulator& part);
