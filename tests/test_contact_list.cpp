@@ -1,11 +1,13 @@
 // The contact list's candidate slots (contact_list.hpp) and the dense disc grid (disc_pairs.hpp).
 //
-// Held to two exact properties, no tolerance:
+// Held to three exact properties, no tolerance:
 //  1. the Verlet guarantee: after every body has moved by less than half the skin since the build,
 //     every pair of discs that overlaps (|xb - xa| < ra + rb, found by brute force over all pairs) and
 //     every disc that touches a wall has a slot;
 //  2. the dense disc grid gives the same slots, key for key, as the hashed CellGrid with the same
-//     distance filter, so switching it changes no result.
+//     distance filter, so switching it changes no result;
+//  3. every pair slot has body B > body A, and the lanes' HotSlot copy equals the slots after every build
+//     and restore (what the streamed pass and the lanes rely on).
 // Scene: 400 discs, radii uniform in [0.5, 1] m (the bench deck's ratio of 2), dense random placement
 // in a 40 m x 40 m box, with some discs touching every wall.
 #include <gtest/gtest.h>
@@ -117,6 +119,58 @@ TEST(ContactList, DiscGridGivesTheSameSlotsAsTheCellGrid) {
         state.position()[3 * i] += 0.03 * std::sin(static_cast<double>(i));
     }
     EXPECT_GT(hashed.slots.size(), 300u);  // non-trivial: about one candidate per disc or more
+  }
+}
+
+// What the fast passes rely on, exactly: every pair slot has body B > body A (the streamed serial pass of
+// force_evaluation.cpp finishes a body once the slots reach a higher body A), and the lanes' 24-byte
+// HotSlot copy equals the slots after every build, for both grids and any thread count, and after a
+// restore.
+TEST(ContactList, PairsHaveBAboveAAndTheHotCopyMatchesTheSlots) {
+  const auto check = [](const ContactList& list, const char* what) {
+    ASSERT_EQ(list.hot.size(), list.slots.size()) << what;
+    for (std::size_t k = 0; k < list.slots.size(); ++k) {
+      const ContactSlot& s = list.slots[k];
+      if (!s.key.is_wall()) {
+        EXPECT_GT(s.key.body_b, s.key.body_a) << what << ", slot " << k;
+      }
+      const HotSlot h = list.hot[k];
+      EXPECT_EQ(h.a, s.key.body_a) << what << ", slot " << k;
+      EXPECT_EQ(h.b_or_wall, s.key.is_wall() ? (kHotWall | s.primitive_b) : s.key.body_b) << what;
+      EXPECT_EQ(h.normal_damping_n_s_m, s.normal_damping_n_s_m) << what;
+      EXPECT_EQ(h.shear_damping_n_s_m, s.shear_damping_n_s_m) << what;
+    }
+  };
+  testing::SceneBuilder sb;  // random discs as random_discs(), and one touching each wall
+  sb.scene.domain = {0.0, 40.0, 0.0, 40.0};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 300; ++i) {
+    const double r = 0.5 + 0.5 * u(rng);
+    sb.disc({r + (40.0 - 2.0 * r) * u(rng), r + (40.0 - 2.0 * r) * u(rng)}, r);
+  }
+  for (const Vec2 c : {Vec2{0.7, 20.0}, Vec2{39.3, 20.5}, Vec2{20.0, 0.7}, Vec2{20.5, 39.3}})
+    sb.disc(c, 0.75);
+  sb.finalize();
+  BodyStateArray state = sb.state();
+  for (const bool disc_grid : {true, false}) {
+    for (const int threads : {1, 2}) {
+      ContactList list;
+      list.skin_m = 0.05;
+      list.disc_grid = disc_grid;
+      list.build_threads = threads;
+      std::vector<std::int64_t> previous;
+      for (int round = 0; round < 2; ++round) {
+        list.build(sb.scene, state.view(), previous);
+        check(list, disc_grid ? "disc grid" : "cell grid");
+      }
+      std::size_t walls = 0;
+      for (const ContactSlot& s : list.slots) walls += s.key.is_wall() ? 1 : 0;
+      EXPECT_GT(walls, 0u);  // both kinds of slot are checked
+      ContactList restored;
+      restored.restore(list.slots, list.skin_m, list.build_count, list.reference_position());
+      check(restored, "restored");
+    }
   }
 }
 
