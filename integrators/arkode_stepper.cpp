@@ -166,10 +166,10 @@ struct ArkodeStepper::Impl {
   int end_calls_expected = 0;
   int end_calls = 0;
   bool fused_valid = false;
-  long fused_misses = 0;
+  long fused_misses = 0;  // steps whose end state was not the fused evaluation's (statistics)
   // Fixed steps: the error-weight vector unit_weights() last filled with ones (create_memory()).
   N_Vector unit_weights_of = nullptr;
-  sunindextype unit_weights_length = 0;  // steps whose end state was not the fused evaluation's (statistics)
+  sunindextype unit_weights_length = 0;
 
   // Events: the contact branch of every slot (1 in contact, 0 apart), frozen over each step and
   // set from the sign of the overlap at the committed state after it (arkode_stepper.hpp).

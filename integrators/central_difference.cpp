@@ -92,10 +92,9 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row, bool
   in.x = view.position;
   in.v = view.velocity;
   in.velocity_next = next_.velocity();
-  const bool test_ready = list_.rebuild_test_ready(scene_, state_.body_count);  // after any rebuild above
   if (drift) {
     in.position_next = next_.position();
-    in.rebuild_ready = test_ready;
+    in.rebuild_ready = list_.rebuild_test_ready(scene_, state_.body_count);  // after any rebuild above
     in.rebuild_test = list_.rebuild_test();
   }
   in.dashpot_next = extrapolated ? dashpot_velocity_.data() : nullptr;
@@ -139,30 +138,22 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row, bool
   check_row(row_, scene_);
   // Only now: a blow-up above leaves the stepper at step n (state_ is x_n and v_{n-1/2} until the swap).
   drift_pending_ = drift;
-  drift_rebuild_ = drift && (!test_ready || sums.moved != 0);
+  drift_rebuild_ = drift && (!in.rebuild_ready || sums.moved != 0);
 }
 
 bool CentralDifference::kick_drift() {
   const std::size_t n = state_.body_count;
-  double* __restrict x = state_.position();
-  double* __restrict v = state_.velocity();
-  const double* __restrict vn = next_.velocity();
+  const double* x = state_.position();
+  const double* vn = next_.velocity();
+  double* xn = next_.position();
   const double dt = settings_.dt_s;
   const bool ready = list_.rebuild_test_ready(scene_, n);
   const ContactList::RebuildTest test = list_.rebuild_test();
-  constexpr std::size_t kChunk = 512;  // bodies: the drift, then the test while x is in cache
+  constexpr std::size_t kChunk = 512;  // bodies
   const auto chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
-  // The drift and the rebuild test in one pass over the bodies, each as a loop the compiler vectorises.
   const auto chunk = [&](std::ptrdiff_t c) {
     const std::size_t begin = static_cast<std::size_t>(c) * kChunk, end = std::min(n, begin + kChunk);
-    for (std::size_t k = 3 * begin; k < 3 * end; ++k) {
-      v[k] = vn[k];
-      x[k] += dt * vn[k];
-    }
-    int chunk_moved = 0;
-    if (ready)
-      for (std::size_t i = begin; i < end; ++i) chunk_moved |= test.moved(x, i) ? 1 : 0;
-    return chunk_moved;
+    return drift_bodies(x, vn, xn, dt, ready, test, begin, end) ? 1 : 0;
   };
   int moved = 0;
   if (threaded()) {
@@ -171,7 +162,6 @@ bool CentralDifference::kick_drift() {
   } else {
     for (std::ptrdiff_t c = 0; c < chunks; ++c) moved |= chunk(c);
   }
-  ++step_;
   return !ready || moved != 0;
 }
 
@@ -182,15 +172,10 @@ void CentralDifference::advance_to(std::uint64_t target) {
   // it (the same bits), and the two buffers swap. The last step leaves x_target in state_, so every
   // reader between calls sees what it did before. Measured effect: studies/bench/RESULTS.md, round 8.
   while (step_ < target) {
-    bool rebuild = false;
-    if (drift_pending_) {
-      std::swap(state_.data, next_.data);  // x_{n+1} and v_{n+1/2} become the state
-      ++step_;
-      rebuild = drift_rebuild_;
-      drift_pending_ = false;
-    } else {
-      rebuild = kick_drift();
-    }
+    const bool rebuild = drift_pending_ ? drift_rebuild_ : kick_drift();  // either way x_{n+1} is in next_
+    drift_pending_ = false;
+    std::swap(state_.data, next_.data);  // x_{n+1} and v_{n+1/2} become the state
+    ++step_;
     const bool last = step_ == target;
     evaluate(false, rebuild, last, !last);
   }

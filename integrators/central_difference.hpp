@@ -76,7 +76,8 @@ class CentralDifference : public Stepper {
   // drift: the body pass also forms x_{n+1} = x_n + dt v_{n+1/2} into next_ and tests it for a rebuild
   // (drift_pending_), for a step that is not the last of advance_to().
   void evaluate(bool startup, bool rebuild, bool full_row, bool drift = false);
-  // x_{n+1} = x_n + dt v_{n+1/2}; returns whether the contact list must be rebuilt there.
+  // x_{n+1} = x_n + dt v_{n+1/2} into next_ (a pass of its own over the bodies, for the first step of
+  // advance_to()); returns whether the contact list must be rebuilt there.
   bool kick_drift();
   double load_scale(double time_s) const;
   // Whether the body loops run threaded (loop_threaded(), force_evaluation.hpp).
@@ -88,7 +89,7 @@ class CentralDifference : public Stepper {
   BodyDynamicsTable table_;
   bool plain_discs_ = false;  // is_plain_disc_scene(): history committed in place by the disc kernels
   // velocity(): v_{n+1/2}. position(): x_{n+1} while drift_pending_ (the step's drift was fused into the
-  // body pass; advance_to() then swaps next_ and state_ instead of a pass of its own over the bodies).
+  // body pass) or after kick_drift(); advance_to() then swaps next_ and state_.
   BodyStateArray next_;
   bool drift_pending_ = false;
   bool drift_rebuild_ = false;            // with drift_pending_: the contact list must be rebuilt at x_{n+1}

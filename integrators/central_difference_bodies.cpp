@@ -133,22 +133,18 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
   sums = s;
 }
 
-// The fused drift of bodies [begin, end) once their v_{n+1/2} is written: x_{n+1} = x_n + dt v_{n+1/2},
-// the operations of CentralDifference::kick_drift(), then its rebuild test at x_{n+1}. (A function of its
-// own: the body loop's restrict pointers do not outlive it.)
-void drift(const BodyPassInput& in, std::size_t begin, std::size_t end, BodyPassSums& s) {
-  const double* __restrict x = in.x;
-  const double* __restrict vn = in.velocity_next;
-  double* __restrict xn = in.position_next;
-  const double dt = in.dt_s;
-  for (std::size_t k = 3 * begin; k < 3 * end; ++k) xn[k] = x[k] + dt * vn[k];
-  if (!in.rebuild_ready) return;
-  int moved = 0;
-  for (std::size_t i = begin; i < end; ++i) moved |= in.rebuild_test.moved(xn, i) ? 1 : 0;
-  s.moved |= moved;
-}
-
 }  // namespace
+
+bool drift_bodies(const double* __restrict position, const double* __restrict velocity_next,
+                  double* __restrict position_next, double dt_s, bool rebuild_ready,
+                  const ContactList::RebuildTest& test, std::size_t begin, std::size_t end) {
+  // Two loops the compiler vectorises: the drift, then the test while x_{n+1} is in cache.
+  for (std::size_t k = 3 * begin; k < 3 * end; ++k) position_next[k] = position[k] + dt_s * velocity_next[k];
+  if (!rebuild_ready) return false;
+  int moved = 0;
+  for (std::size_t i = begin; i < end; ++i) moved |= test.moved(position_next, i) ? 1 : 0;
+  return moved != 0;
+}
 
 void central_difference_bodies(void* input, double* f, std::size_t begin, std::size_t end, std::size_t part) {
   const BodyPassInput& in = *static_cast<const BodyPassInput*>(input);
@@ -163,7 +159,11 @@ void central_difference_bodies(void* input, double* f, std::size_t begin, std::s
   else
     in.dashpot_next ? bodies<false, true, false>(in, f, begin, end, s)
                     : bodies<false, false, false>(in, f, begin, end, s);
-  if (in.position_next) drift(in, begin, end, s);
+  // The fused drift once the chunk's v_{n+1/2} is written (after bodies(): its restrict pointers do not
+  // outlive it).
+  if (in.position_next && drift_bodies(in.x, in.velocity_next, in.position_next, in.dt_s, in.rebuild_ready,
+                                       in.rebuild_test, begin, end))
+    s.moved = 1;
 }
 
 }  // namespace dem2d

@@ -67,6 +67,13 @@ struct BodyPassInput {
   ContactList::RebuildTest rebuild_test{};
 };
 
+// x_{n+1} = x_n + dt v_{n+1/2} for bodies [begin, end), written into position_next (not position), then,
+// when rebuild_ready, the contact list's rebuild test there; returns whether some body moved far enough
+// for a rebuild. The drift of CentralDifference, fused into the body pass or on its own (kick_drift()).
+bool drift_bodies(const double* position, const double* velocity_next, double* position_next, double dt_s,
+                  bool rebuild_ready, const ContactList::RebuildTest& test, std::size_t begin,
+                  std::size_t end);
+
 // ForceRequest::body_hook's function, context a BodyPassInput.
 void central_difference_bodies(void* input, double* contact_force, std::size_t begin, std::size_t end,
                                std::size_t part);

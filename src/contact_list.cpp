@@ -14,6 +14,12 @@ namespace dem2d {
 
 namespace {
 
+// Every pair slot has body B > body A (ContactList::pairs_ascending).
+bool pairs_ascend(const std::vector<ContactSlot>& slots) {
+  return std::all_of(slots.begin(), slots.end(),
+                     [](const ContactSlot& s) { return s.key.is_wall() || s.key.body_b > s.key.body_a; });
+}
+
 double effective_mass(const Scene& scene, std::uint32_t a, std::uint32_t b) {
   const Body& ba = scene.bodies[a];
   if (b == kWallBody) return ba.mass_kg;
@@ -251,6 +257,7 @@ void ContactList::finish_build(const StateView& state, std::vector<std::int64_t>
       if (hot_fits) hot[k] = hot_slot_of(slots[k]);
     }
   }
+  pairs_ascending = pairs_ascend(slots);
   reference_position_.assign(state.position, state.position + 3 * state.body_count);
   ++build_count;
 }
@@ -270,6 +277,7 @@ void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_ski
   });
   if (hot_fits)
     for (const ContactSlot& s : slots) hot.push_back(hot_slot_of(s));
+  pairs_ascending = pairs_ascend(slots);
   skin_m = saved_skin_m;
   build_count = saved_build_count;
   reference_position_ = std::move(saved_reference_position);

@@ -86,6 +86,9 @@ class ContactList {
   // hot_slot_of(slots[k]), written by every build and restore; empty when some body index does not fit
   // below kHotWall (the lanes then read slots).
   std::vector<HotSlot> hot;
+  // Every pair slot has body_b > body_a (written by every build and restore; the streamed serial pass of
+  // force_evaluation.cpp relies on it).
+  bool pairs_ascending = false;
   double skin_m = 0.0;
   std::uint64_t build_count = 0;
   // Plain-disc scenes: find candidates on the dense grid of disc_pairs.hpp (the same slots as the hashed

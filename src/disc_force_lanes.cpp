@@ -21,8 +21,8 @@ namespace dem2d {
 namespace {
 
 constexpr std::size_t kL = kDiscLanes;
-constexpr std::size_t kPrefetchSlots =
-    256;  // how far ahead the gather prefetches slots, history and bodies B
+// How far ahead the gather prefetches slots, history and bodies B.
+constexpr std::size_t kPrefetchSlots = 256;
 const ContactHistory kNoHistory{};
 
 // One block: what the gather writes (indices and per-slot coefficients), what the law pass writes.

@@ -581,15 +581,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     // chunks in body order and every sum continues in slot or body order, so the bits are those of one
     // pass over all slots followed by one over all bodies. Measured effect: studies/bench/RESULTS.md,
     // round 8.
-    if (ws.stream_list != &list || ws.stream_build != list.build_count || ws.stream_slots != n_slots) {
-      ws.stream_ordered = std::all_of(list.slots.begin(), list.slots.end(), [](const ContactSlot& s) {
-        return s.key.is_wall() || s.key.body_b > s.key.body_a;
-      });
-      ws.stream_list = &list;
-      ws.stream_build = list.build_count;
-      ws.stream_slots = n_slots;
-    }
-    const std::size_t segment = ws.stream_ordered ? kStreamSlots : std::max<std::size_t>(n_slots, 1);
+    const std::size_t segment = list.pairs_ascending ? kStreamSlots : std::max<std::size_t>(n_slots, 1);
     std::size_t finished = 0;  // bodies [0, finished) are done
     for (std::size_t k0 = 0; k0 < n_slots; k0 += segment) {
       out.begin = k0;

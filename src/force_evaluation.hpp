@@ -193,12 +193,6 @@ struct ForceWorkspace {
   std::vector<std::size_t> thread_bound;            // threads + 1 slot ranges (group heads)
   std::vector<ForceAccumulator> thread_slot_parts;  // per thread
   std::vector<ForceAccumulator> thread_body_parts;  // per thread
-  // The serial plain-disc pass finishes bodies while it goes (force_evaluation.cpp, streamed) when every
-  // pair slot of the list has body_b > body_a; checked once per list build.
-  const ContactList* stream_list = nullptr;
-  std::uint64_t stream_build = 0;
-  std::size_t stream_slots = 0;
-  bool stream_ordered = false;
   // Scenes made only of circles (plain discs): the pass places centres only (16 bytes per primitive
   // instead of a PlacedShape) and reads radii from here. Valid for circle_scene and circle_primitives.
   const Scene* circle_scene = nullptr;

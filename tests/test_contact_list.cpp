@@ -129,6 +129,7 @@ TEST(ContactList, DiscGridGivesTheSameSlotsAsTheCellGrid) {
 TEST(ContactList, PairsHaveBAboveAAndTheHotCopyMatchesTheSlots) {
   const auto check = [](const ContactList& list, const char* what) {
     ASSERT_EQ(list.hot.size(), list.slots.size()) << what;
+    EXPECT_TRUE(list.pairs_ascending) << what;
     for (std::size_t k = 0; k < list.slots.size(); ++k) {
       const ContactSlot& s = list.slots[k];
       if (!s.key.is_wall()) {
