@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "arkode_tables.hpp"
+#include "arkode_vector_book.hpp"
 #include "arkode_vector_ops.hpp"
 #include "body_dynamics.hpp"
 #include "butcher_tables.hpp"
@@ -150,6 +151,15 @@ struct ArkodeStepper::Impl {
   std::vector<double> cache_y;
   double cache_t = 0.0;
   bool cache_valid = false;
+  // Fused steps (below): the cached state is y itself as long as y keeps the version it had
+  // (arkode_vector_book.hpp), so neither a copy into cache_y nor a comparison with it is needed.
+  bool cache_in_y = false;
+  std::uint64_t cache_y_version = 0;
+  bool cached_state_is(const double* Y) const {
+    if (cache_in_y)
+      return Y == y_data.data() && cache_y_version != 0 && arkode_book::version(y) == cache_y_version;
+    return same_state(Y, cache_y.data(), size());
+  }
 
   // Fixed steps on plain discs (shear_projection_in_pass), with a table whose last stage is the end state
   // (FSAL: butcher_tables.hpp appends such a stage to tables that end at c = 1): the evaluation of that
@@ -166,7 +176,17 @@ struct ArkodeStepper::Impl {
   int end_calls_expected = 0;
   int end_calls = 0;
   bool fused_valid = false;
-  long fused_misses = 0;  // steps whose end state was not the fused evaluation's (statistics)
+  bool fused_in_y = false;  // the state it saw is y at fused_y_version (else a copy in cache_y)
+  std::uint64_t fused_y_version = 0;
+  long reused_end_derivatives = 0;  // f_n calls served by end_ydot (statistics)
+  long fused_misses = 0;            // steps whose end state was not the fused evaluation's (statistics)
+  // The derivative that evaluation wrote (ARKODE's vector for the last stage, and its version): it is f
+  // at the projected y_n+1, which ARKODE asks for once more as its f_n (the next step's first stage).
+  // That call gets a booked copy of it instead of a pass over the state (end_derivative_applies()).
+  N_Vector end_ydot = nullptr;
+  std::uint64_t end_ydot_version = 0;
+  bool end_ydot_reusable = false;  // process_step() found y_n+1 to be the state that evaluation saw
+  bool last_rhs_was_end_state = false;
   // Fixed steps: the error-weight vector unit_weights() last filled with ones (create_memory()).
   N_Vector unit_weights_of = nullptr;
   sunindextype unit_weights_length = 0;
@@ -345,7 +365,7 @@ struct ArkodeStepper::Impl {
   const ForceResult& evaluate(double time, const double* Y, bool remember, Derivative* d = nullptr,
                               bool* filled = nullptr) {
     const std::size_t m = size();
-    if (cache_valid && time == cache_t && same_state(Y, cache_y.data(), m)) return res;
+    if (cache_valid && time == cache_t && cached_state_is(Y)) return res;
     ForceRequest req;
     req.form = ShearForm::rate;
     req.shear_displacement_m = k ? Y + 6 * n : nullptr;
@@ -364,6 +384,7 @@ struct ArkodeStepper::Impl {
     cache_valid = remember;
     if (remember) {
       copy_state(Y, m, cache_y);
+      cache_in_y = false;
       cache_t = time;
     }
     return res;
@@ -385,31 +406,56 @@ struct ArkodeStepper::Impl {
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     finish_derivative(req);
     ++own.force_evaluations;
-    copy_state(Y, m, cache_y);  // before the projection: process_step() checks it and then applies it
+    // The state before the projection, which process_step() checks and then projects: y itself by its
+    // version when Y is y, else a copy.
+    fused_in_y = Y == y_data.data() && arkode_book::version(y) != 0;
+    fused_y_version = fused_in_y ? arkode_book::version(y) : 0;
+    if (!fused_in_y) copy_state(Y, m, cache_y);
     cache_t = time;
     cache_valid = false;
     fused_valid = true;
     return res;
   }
 
-  // ARKODE's step postprocessing (fused_projection): y = y_n+1 before ARKODE stores it. The projection of
-  // the end-state evaluation is written into y (and cache_y, which becomes f's state y'). If y is not the
-  // state that evaluation saw, it is evaluated with the projection here.
-  void process_step(double time, double* y_end) {
+  // ARKODE's step postprocessing (fused_projection): yv = y_n+1 before ARKODE stores it. The projection
+  // of the end-state evaluation is written into it (and into cache_y, unless the cached state is y
+  // itself), which becomes f's state y'. If y_n+1 is not the state that evaluation saw, it is evaluated
+  // with the projection here.
+  void process_step(double time, N_Vector yv) {
     const std::size_t m = size();
-    if (!(fused_valid && same_state(y_end, cache_y.data(), m))) {
+    const double* seen_y = arkode_book::read(yv);
+    const bool seen =
+        fused_valid && (fused_in_y ? seen_y == y_data.data() && arkode_book::version(yv) == fused_y_version
+                                   : same_state(seen_y, cache_y.data(), m));
+    if (!seen) {
       ++fused_misses;
-      evaluate_projected(time, y_end);
+      evaluate_projected(time, seen_y);
     }
     fused_valid = false;
+    double* y_end = arkode_book::modify(yv);  // a new version of y
     if (res.projection_changed) {
       std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), y_end + 6 * n);
-      std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
       y_end[6 * n + k + 1] += res.projection_released_j;
-      cache_y[6 * n + k + 1] = y_end[6 * n + k + 1];
+      if (!fused_in_y) {
+        std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
+        cache_y[6 * n + k + 1] = y_end[6 * n + k + 1];
+      }
       ++own.projections;
     }
     cache_valid = true;
+    cache_in_y = fused_in_y;
+    cache_y_version = fused_in_y ? arkode_book::version(yv) : 0;
+    end_ydot_reusable = seen && end_ydot != nullptr;
+  }
+
+  // Whether ARKODE's call f(time, yv) is the one for f_n right after process_step(): yv is y, unchanged
+  // since (by its version), at the end state's time, and the end stage's derivative is unchanged too.
+  // Its values are then those of the cached evaluation at y' (the derivative of the same forces, rates
+  // and powers, by the same operations), so a booked copy of them is f.
+  bool end_derivative_applies(double time, N_Vector yv) const {
+    return end_ydot_reusable && cache_valid && cache_in_y && yv == y && time == cache_t &&
+           arkode_book::version(y) == cache_y_version && end_ydot_version != 0 &&
+           arkode_book::version(end_ydot) == end_ydot_version;
   }
 
   void rhs(double time, const double* Y, double* D) {
@@ -421,6 +467,7 @@ struct ArkodeStepper::Impl {
         choice.adaptive || std::abs(time - step_end) <= 1e3 * std::numeric_limits<double>::epsilon() *
                                                             (std::abs(step_end) + choice.dt_s);
     const bool end_state = fused_projection && at_step_end && ++end_calls == end_calls_expected;
+    last_rhs_was_end_state = end_state;
     Derivative d{this, Y, D};
     bool filled = false;
     const ForceResult& r = end_state ? evaluate_projected(time, Y, &d, &filled)
@@ -526,7 +573,7 @@ struct ArkodeStepper::Impl {
     double h_last = 0.0;
     if (choice.adaptive) check(ERKStepGetCurrentStep(mem, &h_last), "ERKStepGetCurrentStep");
     check(ERKStepReset(mem, time, y), what);
-    forget_arkode_combination();
+    settle_arkode_vectors();
     if (choice.adaptive && h_last > 0.0) check(ERKStepSetInitStep(mem, h_last), "ERKStepSetInitStep");
   }
 
@@ -598,7 +645,7 @@ struct ArkodeStepper::Impl {
     cache_valid = false;
     unit_weights_of = nullptr;  // ERKStepResize clones a new error-weight vector
     check(ERKStepResize(mem, y, 1.0, t, nullptr, nullptr), "ERKStepResize (after a contact list rebuild)");
-    forget_arkode_combination();
+    settle_arkode_vectors();
     ++own.resizes;
     update_modes();
     init_roots();
@@ -658,13 +705,14 @@ struct ArkodeStepper::Impl {
     if (!whole_steps()) check(ERKStepSetStopTime(mem, stop), "ERKStepSetStopTime");
     step_end = std::min(stop, t + choice.dt_s);
     end_calls = 0;
+    end_ydot_reusable = false;
     if (choice.events) {
       y_prev = y_data;
       t_prev = t;
     }
     double tret = t;
     const int flag = ERKStepEvolve(mem, stop, y, &tret, ARK_ONE_STEP);
-    forget_arkode_combination();  // the adapter may write y's data from here on (arkode_vector_ops.hpp)
+    settle_arkode_vectors();  // the adapter may read and write y's data from here on (arkode_vector_ops.hpp)
     check(flag, "ERKStepEvolve");
     if (flag == ARK_ROOT_RETURN) {
       // The RHS jumps at a root (the contact force appears or vanishes at overlap 0), so every
@@ -680,7 +728,7 @@ struct ArkodeStepper::Impl {
       if (h <= 4.0 * overshoot || retakes >= 12) {
         // A micro-step across the root (or too many retakes): accept it whole.
         check(ERKStepGetDky(mem, t_step_end, 0, y), "ERKStepGetDky");
-        forget_arkode_combination();
+        settle_arkode_vectors();
         t = t_step_end;
         ++own.root_stops;
         retakes = 0;
@@ -713,7 +761,7 @@ struct ArkodeStepper::Impl {
     if (mem) ERKStepFree(&mem);
     mem = ERKStepCreate(&Impl::rhs_callback, t0, y, ctx);
     unit_weights_of = nullptr;
-    forget_arkode_combination();
+    settle_arkode_vectors();
     if (!mem) throw std::runtime_error("ARKODE: ERKStepCreate failed (out of memory?)");
     check(ERKStepSetErrHandlerFn(mem, &Impl::error_callback, this), "ERKStepSetErrHandlerFn");
     check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
@@ -799,14 +847,24 @@ struct ArkodeStepper::Impl {
   }
   static int rhs_callback(sunrealtype time, N_Vector yv, N_Vector ydot, void* user) {
     return guarded(user, "right-hand side", [&](Impl& self) {
-      forget_arkode_combination_of(N_VGetArrayPointer(ydot));  // written below, not by a vector operation
-      self.rhs(time, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
+      if (self.end_derivative_applies(time, yv)) {
+        arkode_book::copy(self.end_ydot, ydot);
+        self.end_ydot_reusable = false;
+        ++self.reused_end_derivatives;
+        return;
+      }
+      double* D = arkode_book::overwrite(ydot);  // written below, not by a vector operation
+      self.rhs(time, arkode_book::read(yv), D);
+      if (self.last_rhs_was_end_state) {
+        self.end_ydot = ydot;
+        self.end_ydot_version = arkode_book::version(ydot);
+      }
     });
   }
   static int process_step_callback(sunrealtype time, N_Vector yv, void* user) {
     return guarded(user, "step postprocessing", [&](Impl& self) {
-      forget_arkode_combination();  // y_n+1 is written below
-      self.process_step(time, N_VGetArrayPointer(yv));
+      settle_arkode_vectors();  // y_n+1 is written below
+      self.process_step(time, yv);
     });
   }
   // ARKODE calls it after every step; the weights are written once per error-weight vector (ARKODE writes
@@ -820,7 +878,7 @@ struct ArkodeStepper::Impl {
     return 0;
   }
   static int root_callback(sunrealtype, N_Vector yv, sunrealtype* gout, void* user) {
-    return guarded(user, "root function", [&](Impl& self) { self.gaps(N_VGetArrayPointer(yv), gout); });
+    return guarded(user, "root function", [&](Impl& self) { self.gaps(arkode_book::read(yv), gout); });
   }
   static void error_callback(int code, const char* module, const char* function, char* msg, void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -1013,7 +1071,9 @@ std::string ArkodeStepper::statistics() const {
     << ", root stops " << c.root_stops << " (retaken steps " << c.root_retakes << "), resizes " << c.resizes
     << ", Coulomb projections " << c.projections << ", force evaluations " << c.force_evaluations
     << ", candidate slots " << s.k;
-  if (s.fused_projection) o << ", projection in the end-state pass (missed " << s.fused_misses << " times)";
+  if (s.fused_projection)
+    o << ", projection in the end-state pass (missed " << s.fused_misses << " times), f_n from the end stage "
+      << s.reused_end_derivatives << " times";
   return o.str();
 }
 

@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "arkode_vector_book.hpp"
 #include "force_evaluation.hpp"
 #include "parallel_for.hpp"
 
@@ -19,22 +20,11 @@ namespace dem2d {
 namespace {
 
 inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
-inline realtype* data(N_Vector v) { return NV_DATA_S(v); }
-
-// The last linear combination (see arkode_vector_ops.hpp): valid until any other operation, a
-// forget_arkode_combination*() call, or another combination. Per thread, since studies run steppers in
-// threads of their own (the operations themselves are called from the thread that calls ARKODE).
-struct CombinationMemo {
-  static constexpr int kMaxTerms = 64;
-  bool valid = false;
-  const realtype* z = nullptr;
-  sunindextype n = 0;
-  int m = 0;
-  realtype c[kMaxTerms];
-  const realtype* x[kMaxTerms];
-};
-thread_local CombinationMemo memo;
-inline void forget() { memo.valid = false; }
+inline const realtype* in(N_Vector v) { return arkode_book::read(v); }
+// z's array to write: modified in place when z is also an input, else overwritten.
+inline realtype* out(N_Vector z, bool z_is_input) {
+  return z_is_input ? arkode_book::modify(z) : arkode_book::overwrite(z);
+}
 
 // The element-wise operations below (not the reductions, whose sums would then depend on the thread
 // count) run in OpenMP threads with the threaded force pass, on long vectors: each element is computed
@@ -47,11 +37,10 @@ inline bool threaded(sunindextype n) {
 // is +-1, where every form it uses rounds as a x + b y); the same forms are used here, so the rounding
 // is the module's.
 void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  const realtype* yd = data(y);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x || z == y);
+  const realtype* xd = in(x);
+  const realtype* yd = in(y);
   const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
   const bool par = threaded(n);
   if (!unit && a == b) {
@@ -64,77 +53,63 @@ void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
 }
 
 void constant(realtype c, N_Vector z) {
-  forget();
-  realtype* zd = data(z);
+  realtype* zd = out(z, false);
   std::fill(zd, zd + length(z), c);
 }
 
 void product(N_Vector x, N_Vector y, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  const realtype* yd = data(y);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x || z == y);
+  const realtype* xd = in(x);
+  const realtype* yd = in(y);
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
 }
 
 void divide(N_Vector x, N_Vector y, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  const realtype* yd = data(y);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x || z == y);
+  const realtype* xd = in(x);
+  const realtype* yd = in(y);
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
 }
 
+// z = c x; a copy (c = 1) is booked (arkode_vector_book.hpp) and costs no pass when z owns its data.
 void scale(realtype c, N_Vector x, N_Vector z) {
-  forget();
-  const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  realtype* zd = data(z);
-  if (!threaded(n)) {
-    if (c == 1.0) {
-      if (zd != xd) std::copy(xd, xd + n, zd);
-      return;
-    }
-    for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
-    return;
-  }
   if (c == 1.0) {
-    if (zd != xd) parallel_for(n, true, [=](sunindextype i) { zd[i] = xd[i]; });
+    arkode_book::copy(x, z);
     return;
   }
-  parallel_for(n, true, [=](sunindextype i) { zd[i] = c * xd[i]; });
+  const sunindextype n = length(z);
+  realtype* zd = out(z, z == x);
+  const realtype* xd = in(x);
+  parallel_for(n, threaded(n), [=](sunindextype i) { zd[i] = c * xd[i]; });
 }
 
 void absolute(N_Vector x, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x);
+  const realtype* xd = in(x);
   for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
 }
 
 void inverse(N_Vector x, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x);
+  const realtype* xd = in(x);
   for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
 }
 
 void add_constant(N_Vector x, realtype b, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x);
+  const realtype* xd = in(x);
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + b;
 }
 
 realtype dot_product(N_Vector x, N_Vector y) {
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
-  const realtype* yd = data(y);
+  const realtype* xd = in(x);
+  const realtype* yd = in(y);
   realtype sum = 0.0;
   for (sunindextype i = 0; i < n; ++i) sum += xd[i] * yd[i];
   return sum;
@@ -142,7 +117,7 @@ realtype dot_product(N_Vector x, N_Vector y) {
 
 realtype max_norm(N_Vector x) {
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
+  const realtype* xd = in(x);
   realtype max = 0.0;
   for (sunindextype i = 0; i < n; ++i)
     if (std::abs(xd[i]) > max) max = std::abs(xd[i]);
@@ -151,8 +126,8 @@ realtype max_norm(N_Vector x) {
 
 realtype weighted_square_sum(N_Vector x, N_Vector w) {
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
-  const realtype* wd = data(w);
+  const realtype* xd = in(x);
+  const realtype* wd = in(w);
   realtype sum = 0.0;
   for (sunindextype i = 0; i < n; ++i) {
     const realtype p = xd[i] * wd[i];
@@ -163,9 +138,9 @@ realtype weighted_square_sum(N_Vector x, N_Vector w) {
 
 realtype weighted_square_sum_mask(N_Vector x, N_Vector w, N_Vector id) {
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
-  const realtype* wd = data(w);
-  const realtype* idd = data(id);
+  const realtype* xd = in(x);
+  const realtype* wd = in(w);
+  const realtype* idd = in(id);
   realtype sum = 0.0;
   for (sunindextype i = 0; i < n; ++i)
     if (idd[i] > 0.0) {
@@ -185,7 +160,7 @@ realtype wrms_norm_mask(N_Vector x, N_Vector w, N_Vector id) {
 
 realtype minimum(N_Vector x) {
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
+  const realtype* xd = in(x);
   realtype min = xd[0];
   for (sunindextype i = 1; i < n; ++i)
     if (xd[i] < min) min = xd[i];
@@ -196,25 +171,23 @@ realtype wl2_norm(N_Vector x, N_Vector w) { return std::sqrt(weighted_square_sum
 
 realtype l1_norm(N_Vector x) {
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
+  const realtype* xd = in(x);
   realtype sum = 0.0;
   for (sunindextype i = 0; i < n; ++i) sum += std::abs(xd[i]);
   return sum;
 }
 
 void compare(realtype c, N_Vector x, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  realtype* zd = data(z);
+  realtype* zd = out(z, z == x);
+  const realtype* xd = in(x);
   for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]) >= c ? 1.0 : 0.0;
 }
 
 booleantype inverse_test(N_Vector x, N_Vector z) {
-  forget();
   const sunindextype n = length(z);
-  const realtype* xd = data(x);
-  realtype* zd = data(z);
+  realtype* zd = out(z, true);  // written in part
+  const realtype* xd = in(x);
   booleantype no_zero = SUNTRUE;
   for (sunindextype i = 0; i < n; ++i) {
     if (xd[i] == 0.0)
@@ -247,111 +220,110 @@ void combine_block(realtype* __restrict zb, sunindextype len, int m, const realt
 // in-place form of N_VLinearCombination_Serial, which requires it to be X_0). Blocks of kBlock values
 // keep the block of z in the L1 cache while each term is added to it.
 int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
-  constexpr int kMaxTerms = CombinationMemo::kMaxTerms;
+  constexpr int kMaxTerms = arkode_book::kMaxTerms;
   if (nvec > kMaxTerms) {
-    forget();
+    arkode_book::settle_all();
     return N_VLinearCombination_Serial(nvec, c, X, z);
   }
   realtype kept_c[kMaxTerms];
+  N_Vector kept_v[kMaxTerms];
   const realtype* kept_x[kMaxTerms];
   int m = 0;
+  bool in_place = false;  // z itself is a term
   for (int j = 0; j < nvec; ++j)
     if (X[j] == z && c[j] != 0.0) {
+      in_place = true;
       kept_c[m] = c[j];
-      kept_x[m++] = data(X[j]);
+      kept_v[m++] = X[j];
     }
   for (int j = 0; j < nvec; ++j)
     if (X[j] != z && c[j] != 0.0) {
       kept_c[m] = c[j];
-      kept_x[m++] = data(X[j]);
+      kept_v[m++] = X[j];
     }
-  realtype* zd = data(z);
   const sunindextype n = length(z);
   if (m == 0) {
-    forget();
+    realtype* zd = out(z, false);
     std::fill(zd, zd + n, 0.0);
     return 0;
   }
-  // The same combination again, with nothing written since: z holds it already. Not when z is a term
-  // (its old value is an input then).
-  bool z_is_term = false;
-  for (int j = 0; j < m; ++j) z_is_term = z_is_term || kept_x[j] == zd;
-  if (!z_is_term && memo.valid && memo.z == zd && memo.n == n && memo.m == m &&
-      std::memcmp(memo.c, kept_c, sizeof(realtype) * static_cast<std::size_t>(m)) == 0 &&
-      std::equal(kept_x, kept_x + m, memo.x))
+  const auto resolve = [&] {
+    for (int j = 0; j < m; ++j) kept_x[j] = in(kept_v[j]);
+  };
+  // The same combination again, with nothing written since: z holds it already. Not when z's array is
+  // a term's (its old value is an input then).
+  resolve();
+  const realtype* z_now = NV_DATA_S(z);
+  const bool z_array_is_term = std::find(kept_x, kept_x + m, z_now) != kept_x + m;
+  if (!in_place && !z_array_is_term && arkode_book::combination_matches(z_now, n, m, kept_c, kept_x))
     return 0;
-  forget();
+  realtype* zd = out(z, in_place);
+  resolve();  // a term that was a booked copy of z holds its content in its own array now
   constexpr sunindextype kBlock = 512;
   parallel_for((n + kBlock - 1) / kBlock, threaded(n), [&](sunindextype block) {
     const sunindextype begin = block * kBlock;
     const sunindextype end = std::min(n, begin + kBlock);
     combine_block(zd + begin, end - begin, m, kept_c, kept_x, begin);
   });
-  if (!z_is_term) {
-    memo.valid = true;
-    memo.z = zd;
-    memo.n = n;
-    memo.m = m;
-    std::copy(kept_c, kept_c + m, memo.c);
-    std::copy(kept_x, kept_x + m, memo.x);
-  }
+  if (!in_place) arkode_book::remember_combination(zd, n, m, kept_c, kept_x);
   return 0;
 }
 
 // Z_j = a_j x + Y_j, j < nvec.
 int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  forget();
   const sunindextype n = length(x);
-  const realtype* xd = data(x);
   for (int j = 0; j < nvec; ++j) {
-    const realtype* yd = data(Y[j]);
-    realtype* zd = data(Z[j]);
+    realtype* zd = out(Z[j], Z[j] == x || Z[j] == Y[j]);
+    const realtype* xd = in(x);
+    const realtype* yd = in(Y[j]);
     const realtype aj = a[j];
     parallel_for(n, threaded(n), [=](sunindextype i) { zd[i] = aj * xd[i] + yd[i]; });
   }
   return 0;
 }
 
-// The module's own operations that write (vector arrays, destruction, a new data pointer): they forget
-// the combination, then do what they do.
+// The module's own operations (vector arrays, destruction, a new data pointer, the data pointer): the
+// book first makes every booked copy real or lets the vector go (arkode_vector_book.hpp).
 int linear_sum_array(int nvec, realtype a, N_Vector* X, realtype b, N_Vector* Y, N_Vector* Z) {
-  forget();
+  arkode_book::settle_all();
   return N_VLinearSumVectorArray_Serial(nvec, a, X, b, Y, Z);
 }
 int scale_array(int nvec, realtype* c, N_Vector* X, N_Vector* Z) {
-  forget();
+  arkode_book::settle_all();
   return N_VScaleVectorArray_Serial(nvec, c, X, Z);
 }
 int constant_array(int nvec, realtype c, N_Vector* Z) {
-  forget();
+  arkode_book::settle_all();
   return N_VConstVectorArray_Serial(nvec, c, Z);
 }
 int scale_add_multi_array(int nvec, int nsum, realtype* a, N_Vector* X, N_Vector** Y, N_Vector** Z) {
-  forget();
+  arkode_book::settle_all();
   return N_VScaleAddMultiVectorArray_Serial(nvec, nsum, a, X, Y, Z);
 }
 int linear_combination_array(int nvec, int nsum, realtype* c, N_Vector** X, N_Vector* Z) {
-  forget();
+  arkode_book::settle_all();
   return N_VLinearCombinationVectorArray_Serial(nvec, nsum, c, X, Z);
 }
 void destroy(N_Vector v) {
-  forget();
+  arkode_book::release(v);
   N_VDestroy_Serial(v);
 }
 void set_array_pointer(realtype* v_data, N_Vector v) {
-  forget();
+  arkode_book::release(v);
   N_VSetArrayPointer_Serial(v_data, v);
+}
+realtype* get_array_pointer(N_Vector v) {
+  arkode_book::settle(v);
+  return NV_DATA_S(v);
 }
 
 }  // namespace
 
-void forget_arkode_combination() { forget(); }
-void forget_arkode_combination_of(const double* values) {
-  if (!memo.valid) return;
-  bool involved = memo.z == values;
-  for (int j = 0; j < memo.m; ++j) involved = involved || memo.x[j] == values;
-  if (involved) forget();
+void settle_arkode_vectors() {
+  arkode_book::forget_combination();
+  arkode_book::settle_unowned_sources();
 }
+void forget_arkode_combination_of(const double* values) { arkode_book::forget_combination_of(values); }
 
 void install_arkode_vector_ops(N_Vector v) {
   N_Vector_Ops ops = v->ops;
@@ -376,6 +348,7 @@ void install_arkode_vector_ops(N_Vector v) {
   ops->nvscaleaddmulti = scale_add_multi;
   ops->nvdestroy = destroy;
   ops->nvsetarraypointer = set_array_pointer;
+  ops->nvgetarraypointer = get_array_pointer;
   if (ops->nvlinearsumvectorarray) ops->nvlinearsumvectorarray = linear_sum_array;
   if (ops->nvscalevectorarray) ops->nvscalevectorarray = scale_array;
   if (ops->nvconstvectorarray) ops->nvconstvectorarray = constant_array;
@@ -393,9 +366,11 @@ void install_arkode_vector_ops(N_Vector v) {
 
 namespace {
 
+inline realtype* data(N_Vector v) { return NV_DATA_S(v); }
+// The contents by the book (a booked copy reads its original's array).
 bool same_bits(N_Vector a, N_Vector b) {
-  return length(a) == length(b) &&
-         std::memcmp(data(a), data(b), sizeof(realtype) * static_cast<std::size_t>(length(a))) == 0;
+  return length(a) == length(b) && std::memcmp(arkode_book::read(a), arkode_book::read(b),
+                                               sizeof(realtype) * static_cast<std::size_t>(length(a))) == 0;
 }
 bool same_bits(realtype a, realtype b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -423,7 +398,11 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
   const auto check = [&](bool same, const std::string& name) {
     if (!same) bad.push_back(name);
   };
-  const auto fill = [&](N_Vector z, double c) { std::fill(data(z), data(z) + n, c); };
+  // The module's operations and direct writes see arrays only: every booked copy is made real first.
+  const auto fill = [&](N_Vector z, double c) {
+    arkode_book::settle_all();
+    std::fill(data(z), data(z) + n, c);
+  };
 
   const double pairs[][2] = {{1, 1},     {1, -1},  {-1, 1},  {-1, -1},  {2.5, 2.5}, {2.5, -2.5},
                              {0.3, 0.7}, {1, 0.5}, {0.5, 1}, {-1, 0.5}, {0.5, -1}};
@@ -432,6 +411,7 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
     linear_sum(ab[0], x, ab[1], y, ours);
     check(same_bits(ref, ours), "linear_sum " + std::to_string(ab[0]) + " " + std::to_string(ab[1]));
     // In place into y (the module's axpy when b = 1).
+    arkode_book::settle_all();
     N_VScale_Serial(1.0, y, ref);
     N_VScale_Serial(1.0, y, ours);
     N_VLinearSum_Serial(ab[0], x, ab[1], ref, ref);
@@ -490,6 +470,7 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
     check(same_bits(ref, ours), "linear_combination");
   }
   for (double c0 : {1.0, 0.75}) {
+    arkode_book::settle_all();
     N_VScale_Serial(1.0, y, ref);
     N_VScale_Serial(1.0, y, ours);
     realtype c[] = {c0, 0.125, -3.0, 0.5};
@@ -511,7 +492,7 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
   {  // The remembered combination: a repeat, a repeat after an operation wrote a term, after a direct write.
     realtype c[] = {0.5, -1.25, 2.0};
     N_Vector X[] = {x, f1, f2};
-    forget_arkode_combination();
+    settle_arkode_vectors();
     linear_combination(3, c, X, ours);
     linear_combination(3, c, X, ours);
     N_VLinearCombination_Serial(3, c, X, ref);
@@ -525,8 +506,75 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
     linear_combination(3, c, X, ours);
     N_VLinearCombination_Serial(3, c, X, ref);
     check(same_bits(ref, ours), "linear_combination after a direct write");
-    forget_arkode_combination();
   }
+  {  // Booked copies: every content is what real copies give, through the writes that follow them.
+    arkode_book::settle_all();
+    N_Vector e1 = N_VNew_Serial(n, ctx), e2 = N_VNew_Serial(n, ctx), e3 = N_VNew_Serial(n, ctx);
+    N_Vector e4 = N_VNew_Serial(n, ctx), old = N_VNew_Serial(n, ctx);
+    const auto set = [&](N_Vector e, N_Vector from) {  // real copies, by the module
+      arkode_book::settle_all();
+      N_VScale_Serial(1.0, from, e);
+    };
+    set(e1, f1);
+    set(old, f1);
+    scale(1.0, e1, e2);  // booked
+    scale(2.0, f2, e1);  // e1 overwritten: e2 takes over its array
+    N_VScale_Serial(2.0, f2, ref);
+    check(same_bits(e2, old) && same_bits(e1, ref), "booked copy, then its original overwritten");
+    set(e1, f3);
+    set(old, f3);
+    scale(1.0, e1, e2);
+    scale(1.0, e2, e3);  // a copy of a copy: of e1
+    linear_sum(1.0, f1, 1.0, f2, e1);
+    N_VLinearSum_Serial(1.0, f1, 1.0, f2, ref);
+    check(same_bits(e2, old) && same_bits(e3, old) && same_bits(e1, ref), "a copy of a copy");
+    set(e1, f1);
+    arkode_book::modify(e1);  // a known version (the module's write gave none)
+    scale(1.0, e1, e2);
+    const std::uint64_t v1 = arkode_book::version(e1);
+    scale(1.0, e2, e1);  // e1 holds that content already
+    (void)wrms_norm(e1, w);
+    check(arkode_book::version(e1) == v1 && v1 != 0 && same_bits(e1, f1) && same_bits(e2, f1),
+          "copy back to the original: nothing written, the version kept");
+    scale(1.0, e1, e2);
+    linear_sum(0.5, e2, 1.0, f2, e2);  // the copy modified in place
+    N_VLinearSum_Serial(0.5, f1, 1.0, f2, ref);
+    check(same_bits(e2, ref) && same_bits(e1, f1), "a booked copy modified in place");
+    set(e1, f1);
+    scale(1.0, e1, e2);
+    {  // e1 = 0.75 e2 + 2 f3, where e2 is a copy of e1 (its array is e1's until e1 is written)
+      realtype c[] = {0.75, 2.0};
+      N_Vector Xo[] = {e2, f3};
+      N_Vector Xr[] = {f1, f3};
+      linear_combination(2, c, Xo, e1);
+      N_VLinearCombination_Serial(2, c, Xr, ref);
+      check(same_bits(e1, ref) && same_bits(e2, f1), "a combination into z with a copy of z as a term");
+    }
+    {  // a vector that does not own its data: its copies are made real before its array is written
+      std::vector<realtype> buffer(static_cast<std::size_t>(n), 1.5);
+      N_Vector wrapped = N_VMake_Serial(n, buffer.data(), ctx);
+      install_arkode_vector_ops(wrapped);
+      scale(1.0, wrapped, e3);
+      settle_arkode_vectors();
+      std::fill(buffer.begin(), buffer.end(), -7.0);
+      fill(ref, 1.5);
+      check(same_bits(e3, ref), "a copy of a vector that does not own its data");
+      scale(1.0, e3, wrapped);  // into it: a real copy
+      check(buffer[0] == 1.5 && buffer[static_cast<std::size_t>(n - 1)] == 1.5,
+            "a copy into a vector that does not own its data");
+      N_VDestroy(wrapped);
+    }
+    set(e4, f2);
+    scale(1.0, e4, e1);
+    const std::uint64_t v2 = arkode_book::version(e1);
+    destroy(e4);  // its copy keeps the content
+    check(same_bits(e1, f2), "a booked copy of a destroyed vector");
+    scale(-1.0, f1, e1);
+    check(arkode_book::version(e1) != v2, "a write gives a new version");
+    arkode_book::settle_all();
+    for (N_Vector e : {e1, e2, e3, old}) N_VDestroy(e);
+  }
+  arkode_book::settle_all();
   for (N_Vector e : v) N_VDestroy(e);
   SUNContext_Free(&ctx);
   return bad;

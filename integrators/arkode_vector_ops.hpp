@@ -14,14 +14,12 @@
 // The linear combination also drops the terms whose coefficient is zero (an exact +0 in every sum)
 // and adds the remaining terms left to right, the order of N_VLinearCombination_Serial.
 //
-// It also remembers its last call. An identical call (same z, same coefficients, same term vectors,
-// z not a term) with nothing written in between returns at once, since z holds the result already:
-// ERKStep forms y_n+1 twice with an FSAL table, as the last stage and again as the step's solution
-// (erkStep_ComputeSolutions), one pass over 6 or 7 state vectors of the ~30 of a classic-rk4 step.
-// Every other operation of this file forgets the call, and so do the module's own operations that
-// write (vector arrays, N_VDestroy, N_VSetArrayPointer). Code that writes a vector's data itself must
-// forget it too: the adapter forgets after every ARKODE call returns and, in the right-hand side, when
-// ydot is part of the remembered call.
+// The operations keep a book of what each vector holds (arkode_vector_book.hpp): copies into vectors
+// that own their data are only booked, and the last linear combination is remembered. ERKStep forms
+// y_n+1 twice with an FSAL table, as the last stage and again as the step's solution
+// (erkStep_ComputeSolutions); the second costs nothing. Code that writes or reads a vector's data
+// itself goes through the book: N_VGetArrayPointer settles the vector, and the adapter calls
+// settle_arkode_vectors() whenever an ARKODE call returns.
 #pragma once
 
 #include <cstddef>
@@ -34,12 +32,14 @@ typedef struct _generic_N_Vector* N_Vector;  // as sundials_nvector.h declares i
 namespace dem2d {
 
 // Replaces the element-wise and reduction operations of a serial N_Vector (N_VMake_Serial) by the
-// ones of this file. The vector array operations are the module's, wrapped to forget the remembered
-// combination (ERKStep does not use them).
+// ones of this file. The vector array operations are the module's, after the book has made every
+// copy real (ERKStep does not use them).
 void install_arkode_vector_ops(N_Vector v);
 
-// Forgets the remembered linear combination: always, or if values is its z or one of its terms.
-void forget_arkode_combination();
+// Forgets the remembered linear combination and makes every booked copy of a vector that does not own
+// its data real (the adapter's y, which it reads and writes directly once ARKODE returns).
+void settle_arkode_vectors();
+// Forgets the remembered linear combination if values is its z or one of its terms.
 void forget_arkode_combination_of(const double* values);
 
 // For tests: runs every replaced operation and its NVECTOR_SERIAL original on the same pseudo-random

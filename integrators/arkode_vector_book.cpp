@@ -1,0 +1,220 @@
+// The bookkeeping of the adapter's serial N_Vectors (see arkode_vector_book.hpp).
+#include "arkode_vector_book.hpp"
+
+#include <nvector/nvector_serial.h>
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+
+#include "force_evaluation.hpp"
+#include "parallel_for.hpp"
+
+namespace dem2d::arkode_book {
+
+namespace {
+
+struct Booked {
+  N_Vector copy;  // holds the content of
+  N_Vector of;    // this vector, which is never itself a booked copy
+};
+struct Stamp {
+  N_Vector v;
+  std::uint64_t at;
+};
+
+struct Book {
+  static constexpr int kMax = 32;  // ERKStep uses about a dozen vectors
+  Booked copies[kMax];
+  int n_copies = 0;
+  Stamp stamps[kMax];
+  int n_stamps = 0;
+  std::uint64_t clock = 0;
+  // The last linear combination.
+  bool combination_valid = false;
+  const double* z = nullptr;
+  long n = 0;
+  int m = 0;
+  double c[kMaxTerms];
+  const double* x[kMaxTerms];
+};
+thread_local Book book;
+
+inline double* data(N_Vector v) { return NV_DATA_S(v); }
+inline bool owns(N_Vector v) { return NV_OWN_DATA_S(v) == SUNTRUE; }
+
+int find_copy(N_Vector v) {
+  for (int i = 0; i < book.n_copies; ++i)
+    if (book.copies[i].copy == v) return i;
+  return -1;
+}
+N_Vector source(N_Vector v) {
+  const int i = find_copy(v);
+  return i >= 0 ? book.copies[i].of : v;
+}
+void drop(int i) { book.copies[i] = book.copies[--book.n_copies]; }
+
+void stamp(N_Vector v) {
+  const std::uint64_t at = ++book.clock;
+  for (int i = 0; i < book.n_stamps; ++i)
+    if (book.stamps[i].v == v) {
+      book.stamps[i].at = at;
+      return;
+    }
+  if (book.n_stamps == Book::kMax) {  // the oldest entry goes: its vector's version becomes unknown
+    std::move(book.stamps + 1, book.stamps + Book::kMax, book.stamps);
+    --book.n_stamps;
+  }
+  book.stamps[book.n_stamps++] = Stamp{v, at};
+}
+void unstamp(N_Vector v) {
+  for (int i = 0; i < book.n_stamps; ++i)
+    if (book.stamps[i].v == v) {
+      std::move(book.stamps + i + 1, book.stamps + book.n_stamps, book.stamps + i);
+      --book.n_stamps;
+      return;
+    }
+}
+
+// A real copy (element-wise, in the force pass's threads on long vectors: the same bits either way).
+void copy_values(const double* from, double* to, sunindextype n) {
+  forget_combination_of(to);
+  parallel_for(n, loop_threaded(static_cast<std::size_t>(n), kMinParallelElements),
+               [=](sunindextype i) { to[i] = from[i]; });
+}
+
+// v's array is about to change (be overwritten, modified, replaced or freed): its booked copies get
+// their content, the first by trading arrays with v when trade is allowed and both own their data (v
+// then holds the copy's old array), else by a copy; the others become copies of that first one.
+void hand_over(N_Vector v, bool trade) {
+  N_Vector heir = nullptr;
+  for (int i = 0; i < book.n_copies;) {
+    if (book.copies[i].of != v) {
+      ++i;
+      continue;
+    }
+    if (heir) {
+      book.copies[i++].of = heir;
+      continue;
+    }
+    heir = book.copies[i].copy;
+    drop(i);  // the entry moved into slot i is examined next
+    if (trade && owns(v) && owns(heir) && NV_LENGTH_S(v) == NV_LENGTH_S(heir))
+      std::swap(NV_CONTENT_S(v)->data, NV_CONTENT_S(heir)->data);
+    else
+      copy_values(data(v), data(heir), NV_LENGTH_S(v));
+  }
+}
+
+// Makes the booked copy at entry i real (copy of its original's data) and drops it.
+void make_real(int i) {
+  const Booked b = book.copies[i];
+  drop(i);
+  copy_values(data(b.of), data(b.copy), NV_LENGTH_S(b.copy));
+}
+
+}  // namespace
+
+const double* read(N_Vector v) { return data(source(v)); }
+
+double* overwrite(N_Vector v) {
+  const int i = find_copy(v);
+  if (i >= 0) drop(i);  // its content is replaced: no longer a copy
+  hand_over(v, true);
+  stamp(v);
+  forget_combination_of(data(v));
+  return data(v);
+}
+
+double* modify(N_Vector v) {
+  const int i = find_copy(v);
+  if (i >= 0)
+    make_real(i);  // a copy has no copies of its own
+  else
+    hand_over(v, false);
+  stamp(v);
+  forget_combination_of(data(v));
+  return data(v);
+}
+
+void copy(N_Vector x, N_Vector z) {
+  if (x == z) return;
+  const N_Vector of = source(x);
+  if (of == z) return;  // x is a copy of z
+  const int i = find_copy(z);
+  if (i >= 0 && book.copies[i].of == of) return;  // z is a copy of it already
+  if (!owns(z)) {
+    double* out = overwrite(z);
+    copy_values(data(of), out, NV_LENGTH_S(z));
+    return;
+  }
+  if (i >= 0) drop(i);
+  hand_over(z, true);
+  if (book.n_copies == Book::kMax) make_real(0);
+  book.copies[book.n_copies++] = Booked{z, of};
+  stamp(z);
+  forget_combination_of(data(z));  // its content changed (a combination into it would be stale)
+}
+
+bool same_content(N_Vector a, N_Vector b) { return source(a) == source(b); }
+
+void release(N_Vector v) {
+  const int i = find_copy(v);
+  if (i >= 0) drop(i);
+  hand_over(v, true);
+  unstamp(v);
+  forget_combination_of(data(v));
+}
+
+void settle(N_Vector v) {
+  const int i = find_copy(v);
+  if (i >= 0)
+    make_real(i);
+  else
+    hand_over(v, false);
+  stamp(v);
+  forget_combination_of(data(v));
+}
+
+void settle_unowned_sources() {
+  for (int i = 0; i < book.n_copies; ++i)
+    if (!owns(book.copies[i].of)) {
+      hand_over(book.copies[i].of, false);
+      i = -1;  // entries moved: start over (a handful of them)
+    }
+}
+
+void settle_all() {
+  while (book.n_copies > 0) make_real(book.n_copies - 1);
+  book.n_stamps = 0;
+  forget_combination();
+}
+
+std::uint64_t version(N_Vector v) {
+  for (int i = 0; i < book.n_stamps; ++i)
+    if (book.stamps[i].v == v) return book.stamps[i].at;
+  return 0;
+}
+
+bool combination_matches(const double* z, long n, int m, const double* c, const double* const* x) {
+  return book.combination_valid && book.z == z && book.n == n && book.m == m &&
+         std::memcmp(book.c, c, sizeof(double) * static_cast<std::size_t>(m)) == 0 &&
+         std::equal(x, x + m, book.x);
+}
+void remember_combination(const double* z, long n, int m, const double* c, const double* const* x) {
+  book.combination_valid = true;
+  book.z = z;
+  book.n = n;
+  book.m = m;
+  std::copy(c, c + m, book.c);
+  std::copy(x, x + m, book.x);
+}
+void forget_combination() { book.combination_valid = false; }
+void forget_combination_of(const double* values) {
+  if (!book.combination_valid) return;
+  bool involved = book.z == values;
+  for (int j = 0; j < book.m; ++j) involved = involved || book.x[j] == values;
+  if (involved) book.combination_valid = false;
+}
+
+}  // namespace dem2d::arkode_book

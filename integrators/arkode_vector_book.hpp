@@ -1,0 +1,67 @@
+// What the adapter's serial N_Vectors hold, kept beside their data, so that ARKODE's whole-state copies
+// and its repeated linear combination cost no pass over memory (used by arkode_vector_ops.cpp and the
+// adapter; ERKStep never sees it).
+//
+// 1. Deferred copies. A copy z = x (N_VScale with c = 1) into a vector that owns its data is only
+//    booked: z is "a copy of x". Reading z then reads x's data. When x is about to be overwritten,
+//    the two data arrays are swapped if both vectors own theirs (z then holds the content, x gets z's
+//    old array to overwrite), else the copy is made then. A copy of a copy is booked against the
+//    original; a copy whose content is already there (z = x when x is a copy of z) is nothing.
+//    ERKStep 6.4 copies the whole state four times in a fixed step: y_n+1 into the interpolant's
+//    history, f into ARKODE's f_n, y_n+1 into y_n, and y_n back into the output vector; with the
+//    bookkeeping one real copy is left (y_n+1 into y_n: the output vector wraps the adapter's y and
+//    is overwritten by the next stage, so it cannot trade arrays).
+// 2. Versions. Every write of a vector's content through this bookkeeping gives it a new version, so
+//    the adapter can tell that a vector still holds what it held (instead of comparing all values).
+// 3. The last linear combination (z = sum c_j x_j): valid until a term's or z's array is written; an
+//    identical call then returns at once (ERKStep forms y_n+1 twice with an FSAL table).
+//
+// Every operation that writes a vector's array calls overwrite() or modify() first and uses the array
+// they return; every read uses read(). Code outside the operations that touches a vector's data must
+// call settle() (N_VGetArrayPointer does), or use read() and overwrite() as the adapter's callbacks
+// do. Vectors that do not own their data (the adapter's y) are never booked as copies, and copies of
+// them are made real by settle_unowned_sources(), which the adapter calls whenever an ARKODE call
+// returns (forget_arkode_combination()). State is per thread, as ARKODE calls the operations from the
+// thread that calls it.
+#pragma once
+
+#include <cstdint>
+
+struct _generic_N_Vector;
+typedef struct _generic_N_Vector* N_Vector;  // as sundials_nvector.h declares it
+
+namespace dem2d::arkode_book {
+
+// The array that holds v's content: v's own, or that of the vector v is a booked copy of.
+const double* read(N_Vector v);
+// v's content is about to be replaced without being read: its booked copies get the content first
+// (by trading arrays or by a copy), it stops being a copy itself, and it gets a new version. Returns
+// v's array, to be written.
+double* overwrite(N_Vector v);
+// v is about to be read and written in place, or written in part: it gets its content in its own
+// array, its copies get theirs, and it gets a new version. Returns v's array.
+double* modify(N_Vector v);
+// z's content becomes x's: booked when z owns its data, copied now otherwise (nothing when z already
+// holds it).
+void copy(N_Vector x, N_Vector z);
+// Whether a and b hold the same content by the book (one is a copy of the other, or both of a third).
+bool same_content(N_Vector a, N_Vector b);
+// Before v is destroyed or gets another array: its copies get the content, v leaves the book.
+void release(N_Vector v);
+// Before v's data is read or written outside these operations.
+void settle(N_Vector v);
+// Makes every booked copy of a vector that does not own its data real.
+void settle_unowned_sources();
+// Makes every booked copy real and forgets every version (before the module's own operations).
+void settle_all();
+// v's version: changes whenever v's content is written through the book; 0 = unknown (never equal).
+std::uint64_t version(N_Vector v);
+
+// The last linear combination (3. above).
+constexpr int kMaxTerms = 64;
+bool combination_matches(const double* z, long n, int m, const double* c, const double* const* x);
+void remember_combination(const double* z, long n, int m, const double* c, const double* const* x);
+void forget_combination();
+void forget_combination_of(const double* values);  // if values is z or one of the terms
+
+}  // namespace dem2d::arkode_book
