@@ -30,6 +30,14 @@ struct Book {
   Stamp stamps[kMax];
   int n_stamps = 0;
   std::uint64_t clock = 0;
+  struct Constant {
+    N_Vector v;
+    std::uint64_t version;
+    double c;
+  };
+  static constexpr int kMaxConstants = 4;
+  Constant constants[kMaxConstants];
+  int n_constants = 0;
   // The last linear combination.
   bool combination_valid = false;
   const double* z = nullptr;
@@ -186,14 +194,43 @@ void settle_unowned_sources() {
 
 void settle_all() {
   while (book.n_copies > 0) make_real(book.n_copies - 1);
-  book.n_stamps = 0;
   forget_combination();
+}
+
+void written(N_Vector v) {
+  stamp(v);
+  forget_combination_of(data(v));
 }
 
 std::uint64_t version(N_Vector v) {
   for (int i = 0; i < book.n_stamps; ++i)
     if (book.stamps[i].v == v) return book.stamps[i].at;
   return 0;
+}
+
+void note_constant(N_Vector z, double c) {
+  const std::uint64_t at = version(z);
+  if (at == 0) return;
+  int i = 0;
+  while (i < book.n_constants && book.constants[i].v != z) ++i;
+  if (i == book.n_constants) {
+    if (book.n_constants == Book::kMaxConstants)
+      i = 0;  // the oldest note goes
+    else
+      ++book.n_constants;
+  }
+  book.constants[i] = Book::Constant{z, at, c};
+}
+
+bool constant_value(N_Vector v, double* c) {
+  const N_Vector of = source(v);
+  for (int i = 0; i < book.n_constants; ++i)
+    if (book.constants[i].v == of) {
+      if (book.constants[i].version != version(of)) return false;
+      *c = book.constants[i].c;
+      return true;
+    }
+  return false;
 }
 
 bool combination_matches(const double* z, long n, int m, const double* c, const double* const* x) {

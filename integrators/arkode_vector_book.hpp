@@ -15,6 +15,8 @@
 //    the adapter can tell that a vector still holds what it held (instead of comparing all values).
 // 3. The last linear combination (z = sum c_j x_j): valid until a term's or z's array is written; an
 //    identical call then returns at once (ERKStep forms y_n+1 twice with an FSAL table).
+// 4. Constant vectors: after N_VConst(c, z), z is known to hold c everywhere until its next write, so
+//    a weighted norm with z as weights need not read z's array (ARKODE's unit error weights).
 //
 // Every operation that writes a vector's array calls overwrite() or modify() first and uses the array
 // they return; every read uses read(). Code outside the operations that touches a vector's data must
@@ -52,10 +54,17 @@ void release(N_Vector v);
 void settle(N_Vector v);
 // Makes every booked copy of a vector that does not own its data real.
 void settle_unowned_sources();
-// Makes every booked copy real and forgets every version (before the module's own operations).
+// Makes every booked copy real (before the module's own operations, which read and write arrays).
 void settle_all();
+// v's array was written outside the book (after settle_all()): a new version.
+void written(N_Vector v);
 // v's version: changes whenever v's content is written through the book; 0 = unknown (never equal).
 std::uint64_t version(N_Vector v);
+
+// 4. above: z holds c everywhere (its array is written); whether v (or the original v is a copy of)
+// still does.
+void note_constant(N_Vector z, double c);
+bool constant_value(N_Vector v, double* c);
 
 // The last linear combination (3. above).
 constexpr int kMaxTerms = 64;

@@ -55,6 +55,7 @@ void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
 void constant(realtype c, N_Vector z) {
   realtype* zd = out(z, false);
   std::fill(zd, zd + length(z), c);
+  arkode_book::note_constant(z, c);
 }
 
 void product(N_Vector x, N_Vector y, N_Vector z) {
@@ -124,16 +125,43 @@ realtype max_norm(N_Vector x) {
   return max;
 }
 
-realtype weighted_square_sum(N_Vector x, N_Vector w) {
-  const sunindextype n = length(x);
-  const realtype* xd = in(x);
-  const realtype* wd = in(w);
-  realtype sum = 0.0;
-  for (sunindextype i = 0; i < n; ++i) {
-    const realtype p = xd[i] * wd[i];
-    sum += p * p;
+// sum_i (x_i w_i)^2 in kLanes interleaved partial sums (lane l takes i = l mod kLanes, in index order),
+// added pairwise at the end: a fixed order, whatever the thread count, so the same bits on every run.
+// NVECTOR_SERIAL adds in index order, one dependent add after another (latency bound: about 0.5 ms a
+// call on the 3.2e5-value state of 4e4 discs); the partial sums run at memory speed, and their rounding
+// error is bounded by (n / kLanes + 3) u times the sum instead of n u (tests/test_arkode.cpp). With
+// weights known to be one constant c (arkode_vector_book.hpp, 4.) w's array is not read: the products
+// are the same.
+constexpr int kLanes = 8;
+realtype lane_square_sum(const realtype* __restrict xd, const realtype* __restrict wd, realtype c,
+                         sunindextype n) {
+  realtype s[kLanes] = {};
+  sunindextype i = 0;
+  const sunindextype body = n - n % kLanes;
+  if (wd) {
+    for (; i < body; i += kLanes)
+      for (int l = 0; l < kLanes; ++l) {
+        const realtype p = xd[i + l] * wd[i + l];
+        s[l] += p * p;
+      }
+  } else {
+    for (; i < body; i += kLanes)
+      for (int l = 0; l < kLanes; ++l) {
+        const realtype p = xd[i + l] * c;
+        s[l] += p * p;
+      }
   }
-  return sum;
+  for (int l = 0; i < n; ++i, ++l) {
+    const realtype p = xd[i] * (wd ? wd[i] : c);
+    s[l] += p * p;
+  }
+  return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+
+realtype weighted_square_sum(N_Vector x, N_Vector w) {
+  realtype c = 0.0;
+  const bool constant_weights = arkode_book::constant_value(w, &c);
+  return lane_square_sum(in(x), constant_weights ? nullptr : in(w), c, length(x));
 }
 
 realtype weighted_square_sum_mask(N_Vector x, N_Vector w, N_Vector id) {
@@ -223,7 +251,9 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   constexpr int kMaxTerms = arkode_book::kMaxTerms;
   if (nvec > kMaxTerms) {
     arkode_book::settle_all();
-    return N_VLinearCombination_Serial(nvec, c, X, z);
+    const int flag = N_VLinearCombination_Serial(nvec, c, X, z);
+    arkode_book::written(z);
+    return flag;
   }
   realtype kept_c[kMaxTerms];
   N_Vector kept_v[kMaxTerms];
@@ -284,25 +314,38 @@ int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z)
 
 // The module's own operations (vector arrays, destruction, a new data pointer, the data pointer): the
 // book first makes every booked copy real or lets the vector go (arkode_vector_book.hpp).
+void written(int nvec, N_Vector* Z) {
+  for (int j = 0; j < nvec; ++j) arkode_book::written(Z[j]);
+}
 int linear_sum_array(int nvec, realtype a, N_Vector* X, realtype b, N_Vector* Y, N_Vector* Z) {
   arkode_book::settle_all();
-  return N_VLinearSumVectorArray_Serial(nvec, a, X, b, Y, Z);
+  const int flag = N_VLinearSumVectorArray_Serial(nvec, a, X, b, Y, Z);
+  written(nvec, Z);
+  return flag;
 }
 int scale_array(int nvec, realtype* c, N_Vector* X, N_Vector* Z) {
   arkode_book::settle_all();
-  return N_VScaleVectorArray_Serial(nvec, c, X, Z);
+  const int flag = N_VScaleVectorArray_Serial(nvec, c, X, Z);
+  written(nvec, Z);
+  return flag;
 }
 int constant_array(int nvec, realtype c, N_Vector* Z) {
   arkode_book::settle_all();
-  return N_VConstVectorArray_Serial(nvec, c, Z);
+  const int flag = N_VConstVectorArray_Serial(nvec, c, Z);
+  written(nvec, Z);
+  return flag;
 }
 int scale_add_multi_array(int nvec, int nsum, realtype* a, N_Vector* X, N_Vector** Y, N_Vector** Z) {
   arkode_book::settle_all();
-  return N_VScaleAddMultiVectorArray_Serial(nvec, nsum, a, X, Y, Z);
+  const int flag = N_VScaleAddMultiVectorArray_Serial(nvec, nsum, a, X, Y, Z);
+  for (int j = 0; j < nsum; ++j) written(nvec, Z[j]);
+  return flag;
 }
 int linear_combination_array(int nvec, int nsum, realtype* c, N_Vector** X, N_Vector* Z) {
   arkode_book::settle_all();
-  return N_VLinearCombinationVectorArray_Serial(nvec, nsum, c, X, Z);
+  const int flag = N_VLinearCombinationVectorArray_Serial(nvec, nsum, c, X, Z);
+  written(nvec, Z);
+  return flag;
 }
 void destroy(N_Vector v) {
   arkode_book::release(v);
@@ -443,12 +486,45 @@ std::vector<std::string> arkode_vector_ops_mismatches(std::size_t n_values) {
   check(same_bits(ref, ours), "addconst");
   check(same_bits(N_VDotProd_Serial(x, y), dot_product(x, y)), "dotprod");
   check(same_bits(N_VMaxNorm_Serial(y), max_norm(y)), "maxnorm");
-  check(same_bits(N_VWrmsNorm_Serial(y, w), wrms_norm(y, w)), "wrmsnorm");
   check(same_bits(N_VWrmsNormMask_Serial(y, w, id), wrms_norm_mask(y, w, id)), "wrmsnormmask");
   check(same_bits(N_VMin_Serial(y), minimum(y)), "min");
-  check(same_bits(N_VWL2Norm_Serial(y, w), wl2_norm(y, w)), "wl2norm");
   check(same_bits(N_VL1Norm_Serial(y), l1_norm(y)), "l1norm");
-  check(same_bits(N_VWSqrSumLocal_Serial(y, w), weighted_square_sum(y, w)), "wsqrsumlocal");
+  {  // The weighted square sums add in kLanes partial sums, not in index order (lane_square_sum()): each
+     // is checked against the sum in long double of the same products. Each of the n terms is rounded
+     // twice in double (p, then p^2) as in the module, and the lanes add about n / kLanes terms each plus
+     // three pairwise adds: relative error at most (n / kLanes + 6) u, u = 2^-53 (first order; every
+     // term is >= 0, so no cancellation). The norms take a quotient and a root more (their relative
+     // error is about half that of the sum, plus 2 u): the same bound holds for them.
+    const auto reference = [&](N_Vector a, N_Vector b) {
+      long double sum = 0.0L;
+      for (sunindextype i = 0; i < n; ++i) {
+        const long double p = static_cast<long double>(data(a)[i]) * static_cast<long double>(data(b)[i]);
+        sum += p * p;
+      }
+      return sum;
+    };
+    const long double bound = (static_cast<long double>(n) / kLanes + 6.0L) * 0x1p-53L;
+    const auto close = [&](double ours_value, long double exact) {
+      return std::abs(static_cast<long double>(ours_value) - exact) <= bound * exact;
+    };
+    arkode_book::settle_all();
+    const long double s_yw = reference(y, w);
+    check(close(weighted_square_sum(y, w), s_yw), "wsqrsumlocal");
+    check(close(wl2_norm(y, w), std::sqrt(s_yw)), "wl2norm");
+    check(close(wrms_norm(y, w), std::sqrt(s_yw / static_cast<long double>(n))), "wrmsnorm");
+    check(same_bits(weighted_square_sum(y, w), weighted_square_sum(y, w)), "wsqrsumlocal repeated");
+    // Weights known to be one constant (N_VConst) give the bits of the same weights read from an array,
+    // and stop being known as such once written.
+    constant(1.0, ref);
+    double known = 0.0;
+    check(arkode_book::constant_value(ref, &known) && known == 1.0, "constant weights known as such");
+    fill(ours, 1.0);  // the same values, written directly
+    check(same_bits(wrms_norm(y, ref), wrms_norm(y, ours)), "wrmsnorm with constant weights");
+    scale(2.0, f1, ref);
+    arkode_book::settle_all();
+    check(close(wrms_norm(y, ref), std::sqrt(reference(y, ref) / static_cast<long double>(n))),
+          "wrmsnorm after the constant weights were written");
+  }
   check(same_bits(N_VWSqrSumMaskLocal_Serial(y, w, id), weighted_square_sum_mask(y, w, id)),
         "wsqrsummasklocal");
   N_VCompare_Serial(0.5, x, ref);
