@@ -10,7 +10,9 @@
 //
 // Each operation computes what the NVECTOR_SERIAL documentation defines (SUNDIALS 6.4 user guide,
 // "Description of the NVECTOR operations"), element by element in index order; reductions add in
-// index order, as the serial module does, so results do not depend on any blocking.
+// index order, as the serial module does, except the weighted square sums (N_VWrmsNorm, N_VWL2Norm and
+// N_VWSqrSumLocal), which add in eight interleaved partial sums (a fixed order: the same bits for every
+// thread count; see weighted_square_sum()).
 // The linear combination also drops the terms whose coefficient is zero (an exact +0 in every sum)
 // and adds the remaining terms left to right, the order of N_VLinearCombination_Serial.
 //

@@ -431,8 +431,11 @@ TEST(ArkodeChoice, BadChoicesAreRefusedWithTheValidNames) {
 // The adapter runs ERKStep on its own N_Vector operations (arkode_vector_ops.hpp), because Debian's
 // NVECTOR_SERIAL is built unoptimised. They must compute what the module computes: every operation is
 // compared with its N_V*_Serial original on the same vectors, bit for bit (tolerance zero: the same
-// operations in the same order round the same way).
-TEST(ArkodeVectorOps, EveryReplacedOperationMatchesNvectorSerialBitForBit) {
+// operations in the same order round the same way), except the weighted square sums and their norms,
+// which add in eight partial sums and are held to their rounding bound against a long-double sum
+// (stated in arkode_vector_ops_mismatches()). The book of booked copies, versions and constant weights
+// (arkode_vector_book.hpp) is checked there too: every content equals what real copies give.
+TEST(ArkodeVectorOps, EveryReplacedOperationMatchesNvectorSerial) {
   // 1031 values: not a multiple of the 512-value block of the linear combination.
   for (std::size_t n : {std::size_t{1}, std::size_t{1031}, std::size_t{4096}}) {
     const std::vector<std::string> bad = dem2d::arkode_vector_ops_mismatches(n);
