@@ -30,6 +30,7 @@ struct Book {
   Stamp stamps[kMax];
   int n_stamps = 0;
   std::uint64_t clock = 0;
+  std::uint64_t real_copies = 0;
   struct Constant {
     N_Vector v;
     std::uint64_t version;
@@ -86,6 +87,7 @@ void unstamp(N_Vector v) {
 
 // A real copy (element-wise, in the force pass's threads on long vectors: the same bits either way).
 void copy_values(const double* from, double* to, sunindextype n) {
+  ++book.real_copies;
   forget_combination_of(to);
   parallel_for(n, loop_threaded(static_cast<std::size_t>(n), kMinParallelElements),
                [=](sunindextype i) { to[i] = from[i]; });
@@ -232,6 +234,8 @@ bool constant_value(N_Vector v, double* c) {
     }
   return false;
 }
+
+std::uint64_t copies_made() { return book.real_copies; }
 
 bool combination_matches(const double* z, long n, int m, const double* c, const double* const* x) {
   return book.combination_valid && book.z == z && book.n == n && book.m == m &&

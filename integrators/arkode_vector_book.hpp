@@ -60,6 +60,8 @@ void settle_all();
 void written(N_Vector v);
 // v's version: changes whenever v's content is written through the book; 0 = unknown (never equal).
 std::uint64_t version(N_Vector v);
+// Whole-vector copies made so far on this thread (booked copies made real; tests count them).
+std::uint64_t copies_made();
 
 // 4. above: z holds c everywhere (its array is written); whether v (or the original v is a copy of)
 // still does.

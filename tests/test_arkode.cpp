@@ -10,6 +10,7 @@
 
 #include "arkode_stepper.hpp"
 #include "arkode_tables.hpp"
+#include "arkode_vector_book.hpp"
 #include "arkode_vector_ops.hpp"
 #include "critical_time_step.hpp"
 #include "force_evaluation.hpp"
@@ -308,12 +309,19 @@ TEST(ArkodeFixedSteps, OneForceEvaluationPerStageAndNoMore) {
   for (const Case& k :
        {Case{"explicit-midpoint", 2, false}, Case{"ssprk3", 3, false}, Case{"classic-rk4", 4, lanes}}) {
     ArkodeStepper rk(scene, sb.state(), arkode_choice(k.table, dt));
+    const std::uint64_t copies0 = arkode_book::copies_made();
     rk.advance_to(steps);
     const ArkodeCounters c = rk.counters();
     const long projection_cost = k.projection_in_pass ? 0 : c.projections;
     EXPECT_LE(c.force_evaluations, k.per_step * c.steps + c.resizes + projection_cost + 2)
         << k.table << ": " << rk.statistics();
     EXPECT_GT(c.projections, 0) << k.table;
+    // And one real whole-state copy per step where ERKStep asks for four (y_n+1 into y_n; the others are
+    // booked, arkode_vector_book.hpp); a resize or a reset adds a few.
+    if (k.projection_in_pass) {
+      const auto copies = static_cast<long>(arkode_book::copies_made() - copies0);
+      EXPECT_LE(copies, c.steps + 4 * c.resizes + 4) << k.table << ": " << rk.statistics();
+    }
   }
 }
 
