@@ -123,6 +123,7 @@ bool all_finite(const double* a, std::size_t m) {
 struct ArkodeStepper::Impl {
   Impl(const Scene& scene_, const StepperChoice& choice_) : scene(scene_), choice(choice_), bodies(scene_) {}
   ~Impl() {
+    arkode_book::Scope scope(book);
     if (mem) ERKStepFree(&mem);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
@@ -130,6 +131,9 @@ struct ArkodeStepper::Impl {
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 
+  // What this adapter's vectors hold (arkode_vector_book.hpp): current on the calling thread while a
+  // public method runs (arkode_book::Scope), and the last member to go.
+  arkode_book::Owner book;
   const Scene& scene;
   StepperChoice choice;
   BodyDynamicsTable bodies;  // mass properties, compact (body_dynamics.hpp)
@@ -892,6 +896,7 @@ ArkodeStepper::ArkodeStepper(const Scene& scene, const BodyStateArray& initial, 
     : impl_(std::make_unique<Impl>(scene, choice)) {
   check_arkode_choice(choice);
   Impl& s = *impl_;
+  arkode_book::Scope scope(s.book);
   s.n = initial.body_count;
   if (scene.bodies.size() != s.n)
     throw std::invalid_argument("ARKODE: the state and the scene disagree on the body count");
@@ -926,6 +931,7 @@ ArkodeStepper::~ArkodeStepper() = default;
 
 void ArkodeStepper::advance_to(std::uint64_t target) {
   Impl& s = *impl_;
+  arkode_book::Scope scope(s.book);
   if (target <= s.step) return;
   const double t_end = static_cast<double>(target) * s.choice.dt_s;
   // Guard against a stepper that stalls (e.g. an unstable table chattering across contact roots):
@@ -1032,6 +1038,7 @@ std::string arkode_checkpoint_mismatch(const ArkodeCheckpoint& c, std::size_t n,
 
 void ArkodeStepper::restore(const ArkodeCheckpoint& c) {
   Impl& s = *impl_;
+  arkode_book::Scope scope(s.book);
   const std::string why = arkode_checkpoint_mismatch(c, s.n, s.choice);
   if (!why.empty()) throw std::invalid_argument(why);
   s.list.restore(c.slots, c.skin_m, c.build_count, c.reference_position);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <utility>
 
 #include "force_evaluation.hpp"
@@ -13,7 +14,6 @@
 namespace dem2d::arkode_book {
 
 namespace {
-
 struct Booked {
   N_Vector copy;  // holds the content of
   N_Vector of;    // this vector, which is never itself a booked copy
@@ -22,6 +22,8 @@ struct Stamp {
   N_Vector v;
   std::uint64_t at;
 };
+
+}  // namespace
 
 struct Book {
   static constexpr int kMax = 32;  // ERKStep uses about a dozen vectors
@@ -47,47 +49,53 @@ struct Book {
   double c[kMaxTerms];
   const double* x[kMaxTerms];
 };
-thread_local Book book;
+namespace {
+
+// The book of the adapter whose ARKODE call is running on this thread (Scope), else this thread's own (the
+// operations on vectors of no adapter, as in the tests).
+thread_local Book thread_book;
+thread_local Book* current = nullptr;
+inline Book& bk() { return current ? *current : thread_book; }
 
 inline double* data(N_Vector v) { return NV_DATA_S(v); }
 inline bool owns(N_Vector v) { return NV_OWN_DATA_S(v) == SUNTRUE; }
 
 int find_copy(N_Vector v) {
-  for (int i = 0; i < book.n_copies; ++i)
-    if (book.copies[i].copy == v) return i;
+  for (int i = 0; i < bk().n_copies; ++i)
+    if (bk().copies[i].copy == v) return i;
   return -1;
 }
 N_Vector source(N_Vector v) {
   const int i = find_copy(v);
-  return i >= 0 ? book.copies[i].of : v;
+  return i >= 0 ? bk().copies[i].of : v;
 }
-void drop(int i) { book.copies[i] = book.copies[--book.n_copies]; }
+void drop(int i) { bk().copies[i] = bk().copies[--bk().n_copies]; }
 
 void stamp(N_Vector v) {
-  const std::uint64_t at = ++book.clock;
-  for (int i = 0; i < book.n_stamps; ++i)
-    if (book.stamps[i].v == v) {
-      book.stamps[i].at = at;
+  const std::uint64_t at = ++bk().clock;
+  for (int i = 0; i < bk().n_stamps; ++i)
+    if (bk().stamps[i].v == v) {
+      bk().stamps[i].at = at;
       return;
     }
-  if (book.n_stamps == Book::kMax) {  // the oldest entry goes: its vector's version becomes unknown
-    std::move(book.stamps + 1, book.stamps + Book::kMax, book.stamps);
-    --book.n_stamps;
+  if (bk().n_stamps == Book::kMax) {  // the oldest entry goes: its vector's version becomes unknown
+    std::move(bk().stamps + 1, bk().stamps + Book::kMax, bk().stamps);
+    --bk().n_stamps;
   }
-  book.stamps[book.n_stamps++] = Stamp{v, at};
+  bk().stamps[bk().n_stamps++] = Stamp{v, at};
 }
 void unstamp(N_Vector v) {
-  for (int i = 0; i < book.n_stamps; ++i)
-    if (book.stamps[i].v == v) {
-      std::move(book.stamps + i + 1, book.stamps + book.n_stamps, book.stamps + i);
-      --book.n_stamps;
+  for (int i = 0; i < bk().n_stamps; ++i)
+    if (bk().stamps[i].v == v) {
+      std::move(bk().stamps + i + 1, bk().stamps + bk().n_stamps, bk().stamps + i);
+      --bk().n_stamps;
       return;
     }
 }
 
 // A real copy (element-wise, in the force pass's threads on long vectors: the same bits either way).
 void copy_values(const double* from, double* to, sunindextype n) {
-  ++book.real_copies;
+  ++bk().real_copies;
   forget_combination_of(to);
   parallel_for(n, loop_threaded(static_cast<std::size_t>(n), kMinParallelElements),
                [=](sunindextype i) { to[i] = from[i]; });
@@ -98,16 +106,16 @@ void copy_values(const double* from, double* to, sunindextype n) {
 // then holds the copy's old array), else by a copy; the others become copies of that first one.
 void hand_over(N_Vector v, bool trade) {
   N_Vector heir = nullptr;
-  for (int i = 0; i < book.n_copies;) {
-    if (book.copies[i].of != v) {
+  for (int i = 0; i < bk().n_copies;) {
+    if (bk().copies[i].of != v) {
       ++i;
       continue;
     }
     if (heir) {
-      book.copies[i++].of = heir;
+      bk().copies[i++].of = heir;
       continue;
     }
-    heir = book.copies[i].copy;
+    heir = bk().copies[i].copy;
     drop(i);  // the entry moved into slot i is examined next
     if (trade && owns(v) && owns(heir) && NV_LENGTH_S(v) == NV_LENGTH_S(heir))
       std::swap(NV_CONTENT_S(v)->data, NV_CONTENT_S(heir)->data);
@@ -118,7 +126,7 @@ void hand_over(N_Vector v, bool trade) {
 
 // Makes the booked copy at entry i real (copy of its original's data) and drops it.
 void make_real(int i) {
-  const Booked b = book.copies[i];
+  const Booked b = bk().copies[i];
   drop(i);
   copy_values(data(b.of), data(b.copy), NV_LENGTH_S(b.copy));
 }
@@ -152,7 +160,7 @@ void copy(N_Vector x, N_Vector z) {
   const N_Vector of = source(x);
   if (of == z) return;  // x is a copy of z
   const int i = find_copy(z);
-  if (i >= 0 && book.copies[i].of == of) return;  // z is a copy of it already
+  if (i >= 0 && bk().copies[i].of == of) return;  // z is a copy of it already
   if (!owns(z)) {
     double* out = overwrite(z);
     copy_values(data(of), out, NV_LENGTH_S(z));
@@ -160,8 +168,8 @@ void copy(N_Vector x, N_Vector z) {
   }
   if (i >= 0) drop(i);
   hand_over(z, true);
-  if (book.n_copies == Book::kMax) make_real(0);
-  book.copies[book.n_copies++] = Booked{z, of};
+  if (bk().n_copies == Book::kMax) make_real(0);
+  bk().copies[bk().n_copies++] = Booked{z, of};
   stamp(z);
   forget_combination_of(data(z));  // its content changed (a combination into it would be stale)
 }
@@ -187,15 +195,15 @@ void settle(N_Vector v) {
 }
 
 void settle_unowned_sources() {
-  for (int i = 0; i < book.n_copies; ++i)
-    if (!owns(book.copies[i].of)) {
-      hand_over(book.copies[i].of, false);
+  for (int i = 0; i < bk().n_copies; ++i)
+    if (!owns(bk().copies[i].of)) {
+      hand_over(bk().copies[i].of, false);
       i = -1;  // entries moved: start over (a handful of them)
     }
 }
 
 void settle_all() {
-  while (book.n_copies > 0) make_real(book.n_copies - 1);
+  while (bk().n_copies > 0) make_real(bk().n_copies - 1);
   forget_combination();
 }
 
@@ -205,8 +213,8 @@ void written(N_Vector v) {
 }
 
 std::uint64_t version(N_Vector v) {
-  for (int i = 0; i < book.n_stamps; ++i)
-    if (book.stamps[i].v == v) return book.stamps[i].at;
+  for (int i = 0; i < bk().n_stamps; ++i)
+    if (bk().stamps[i].v == v) return bk().stamps[i].at;
   return 0;
 }
 
@@ -214,48 +222,54 @@ void note_constant(N_Vector z, double c) {
   const std::uint64_t at = version(z);
   if (at == 0) return;
   int i = 0;
-  while (i < book.n_constants && book.constants[i].v != z) ++i;
-  if (i == book.n_constants) {
-    if (book.n_constants == Book::kMaxConstants)
+  while (i < bk().n_constants && bk().constants[i].v != z) ++i;
+  if (i == bk().n_constants) {
+    if (bk().n_constants == Book::kMaxConstants)
       i = 0;  // the oldest note goes
     else
-      ++book.n_constants;
+      ++bk().n_constants;
   }
-  book.constants[i] = Book::Constant{z, at, c};
+  bk().constants[i] = Book::Constant{z, at, c};
 }
 
 bool constant_value(N_Vector v, double* c) {
   const N_Vector of = source(v);
-  for (int i = 0; i < book.n_constants; ++i)
-    if (book.constants[i].v == of) {
-      if (book.constants[i].version != version(of)) return false;
-      *c = book.constants[i].c;
+  for (int i = 0; i < bk().n_constants; ++i)
+    if (bk().constants[i].v == of) {
+      if (bk().constants[i].version != version(of)) return false;
+      *c = bk().constants[i].c;
       return true;
     }
   return false;
 }
 
-std::uint64_t copies_made() { return book.real_copies; }
+std::uint64_t copies_made() { return bk().real_copies; }
 
 bool combination_matches(const double* z, long n, int m, const double* c, const double* const* x) {
-  return book.combination_valid && book.z == z && book.n == n && book.m == m &&
-         std::memcmp(book.c, c, sizeof(double) * static_cast<std::size_t>(m)) == 0 &&
-         std::equal(x, x + m, book.x);
+  return bk().combination_valid && bk().z == z && bk().n == n && bk().m == m &&
+         std::memcmp(bk().c, c, sizeof(double) * static_cast<std::size_t>(m)) == 0 &&
+         std::equal(x, x + m, bk().x);
 }
 void remember_combination(const double* z, long n, int m, const double* c, const double* const* x) {
-  book.combination_valid = true;
-  book.z = z;
-  book.n = n;
-  book.m = m;
-  std::copy(c, c + m, book.c);
-  std::copy(x, x + m, book.x);
+  bk().combination_valid = true;
+  bk().z = z;
+  bk().n = n;
+  bk().m = m;
+  std::copy(c, c + m, bk().c);
+  std::copy(x, x + m, bk().x);
 }
-void forget_combination() { book.combination_valid = false; }
+void forget_combination() { bk().combination_valid = false; }
 void forget_combination_of(const double* values) {
-  if (!book.combination_valid) return;
-  bool involved = book.z == values;
-  for (int j = 0; j < book.m; ++j) involved = involved || book.x[j] == values;
-  if (involved) book.combination_valid = false;
+  if (!bk().combination_valid) return;
+  bool involved = bk().z == values;
+  for (int j = 0; j < bk().m; ++j) involved = involved || bk().x[j] == values;
+  if (involved) bk().combination_valid = false;
 }
+
+Owner::Owner() : book_(std::make_unique<Book>()) {}
+Owner::~Owner() = default;
+
+Scope::Scope(Owner& owner) : previous_(current) { current = owner.book_.get(); }
+Scope::~Scope() { current = previous_; }
 
 }  // namespace dem2d::arkode_book

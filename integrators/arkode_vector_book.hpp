@@ -23,16 +23,44 @@
 // call settle() (N_VGetArrayPointer does), or use read() and overwrite() as the adapter's callbacks
 // do. Vectors that do not own their data (the adapter's y) are never booked as copies, and copies of
 // them are made real by settle_unowned_sources(), which the adapter calls whenever an ARKODE call
-// returns (forget_arkode_combination()). State is per thread, as ARKODE calls the operations from the
-// thread that calls it.
+// returns (settle_arkode_vectors()). Each adapter owns its book (Owner) and makes it the current one
+// for the thread that calls into it (Scope), since ARKODE calls the operations from the thread that
+// calls it; a stepper may so be advanced from one thread and then another, and steppers in different
+// threads keep apart. Without a Scope a thread uses a book of its own.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 struct _generic_N_Vector;
 typedef struct _generic_N_Vector* N_Vector;  // as sundials_nvector.h declares it
 
 namespace dem2d::arkode_book {
+
+struct Book;
+// A book, owned by one adapter.
+class Owner {
+ public:
+  Owner();
+  ~Owner();
+  Owner(const Owner&) = delete;
+  Owner& operator=(const Owner&) = delete;
+
+ private:
+  friend class Scope;
+  std::unique_ptr<Book> book_;
+};
+// While it lives, the operations on this thread use owner's book.
+class Scope {
+ public:
+  explicit Scope(Owner& owner);
+  ~Scope();
+  Scope(const Scope&) = delete;
+  Scope& operator=(const Scope&) = delete;
+
+ private:
+  Book* previous_;
+};
 
 // The array that holds v's content: v's own, or that of the vector v is a booked copy of.
 const double* read(N_Vector v);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <thread>
 
 #include "arkode_stepper.hpp"
 #include "arkode_tables.hpp"
@@ -323,6 +324,41 @@ TEST(ArkodeFixedSteps, OneForceEvaluationPerStageAndNoMore) {
       EXPECT_LE(copies, c.steps + 4 * c.resizes + 4) << k.table << ": " << rk.statistics();
     }
   }
+}
+
+// The vector book (arkode_vector_book.hpp) keeps copies booked from one step to the next (f_n, the
+// interpolant's history), so it must belong to the stepper, not to the thread that happened to advance
+// it: a stepper advanced from two short-lived threads in turn, with another stepper run in between,
+// ends with the bits of one advanced from this thread alone (tolerance zero: the same operations).
+TEST(ArkodeFixedSteps, AStepperMayBeAdvancedFromAnotherThread) {
+  testing::SceneBuilder sb;
+  packing(sb, 50);
+  const Scene& scene = sb.scene;
+  ASSERT_TRUE(shear_projection_in_pass(scene));  // the fused steps, where copies stay booked
+  const double dt = 0.05 * critical_time_step(scene).dt_s;
+  ArkodeStepper alone(scene, sb.state(), arkode_choice("classic-rk4", dt));
+  alone.advance_to(300);
+  alone.advance_to(600);
+  ArkodeStepper moved(scene, sb.state(), arkode_choice("classic-rk4", dt));
+  std::string error;  // what a thread threw (a stepper that lost its booked copies blows up)
+  const auto advance_in_thread = [&](std::uint64_t target) {
+    std::thread([&] {
+      try {
+        moved.advance_to(target);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+    }).join();
+  };
+  advance_in_thread(300);
+  ArkodeStepper other(scene, sb.state(), arkode_choice("ssprk3", dt));
+  other.advance_to(100);
+  advance_in_thread(600);
+  ASSERT_EQ(error, "");
+  const BodyStateArray a = alone.synchronized_state(), b = moved.synchronized_state();
+  ASSERT_EQ(a.data.size(), b.data.size());
+  EXPECT_EQ(std::memcmp(a.data.data(), b.data.data(), sizeof(double) * a.data.size()), 0);
+  EXPECT_EQ(alone.row().total_j(), moved.row().total_j());
 }
 
 // ---------------------------------------------------------------------------------------------
