@@ -155,13 +155,11 @@ struct ArkodeStepper::Impl {
   std::vector<double> cache_y;
   double cache_t = 0.0;
   bool cache_valid = false;
-  // Fused steps (below): the cached state is y itself as long as y keeps the version it had
-  // (arkode_vector_book.hpp), so neither a copy into cache_y nor a comparison with it is needed.
-  bool cache_in_y = false;
+  // Fused steps (below), cache_y_version != 0: the cached state is y itself as long as y keeps that
+  // version (arkode_vector_book.hpp), so neither a copy into cache_y nor a comparison with it is needed.
   std::uint64_t cache_y_version = 0;
   bool cached_state_is(const double* Y) const {
-    if (cache_in_y)
-      return Y == y_data.data() && cache_y_version != 0 && arkode_book::version(y) == cache_y_version;
+    if (cache_y_version != 0) return Y == y_data.data() && arkode_book::version(y) == cache_y_version;
     return same_state(Y, cache_y.data(), size());
   }
 
@@ -180,10 +178,9 @@ struct ArkodeStepper::Impl {
   int end_calls_expected = 0;
   int end_calls = 0;
   bool fused_valid = false;
-  bool fused_in_y = false;  // the state it saw is y at fused_y_version (else a copy in cache_y)
-  std::uint64_t fused_y_version = 0;
-  long reused_end_derivatives = 0;  // f_n calls served by end_ydot (statistics)
-  long fused_misses = 0;            // steps whose end state was not the fused evaluation's (statistics)
+  std::uint64_t fused_y_version = 0;  // != 0: the state it saw is y at this version (else a copy in cache_y)
+  long reused_end_derivatives = 0;    // f_n calls served by end_ydot (statistics)
+  long fused_misses = 0;              // steps whose end state was not the fused evaluation's (statistics)
   // The derivative that evaluation wrote (ARKODE's vector for the last stage, and its version): it is f
   // at the projected y_n+1, which ARKODE asks for once more as its f_n (the next step's first stage).
   // That call gets a booked copy of it instead of a pass over the state (end_derivative_applies()).
@@ -388,7 +385,7 @@ struct ArkodeStepper::Impl {
     cache_valid = remember;
     if (remember) {
       copy_state(Y, m, cache_y);
-      cache_in_y = false;
+      cache_y_version = 0;
       cache_t = time;
     }
     return res;
@@ -412,9 +409,8 @@ struct ArkodeStepper::Impl {
     ++own.force_evaluations;
     // The state before the projection, which process_step() checks and then projects: y itself by its
     // version when Y is y, else a copy.
-    fused_in_y = Y == y_data.data() && arkode_book::version(y) != 0;
-    fused_y_version = fused_in_y ? arkode_book::version(y) : 0;
-    if (!fused_in_y) copy_state(Y, m, cache_y);
+    fused_y_version = Y == y_data.data() ? arkode_book::version(y) : 0;
+    if (fused_y_version == 0) copy_state(Y, m, cache_y);
     cache_t = time;
     cache_valid = false;
     fused_valid = true;
@@ -428,9 +424,9 @@ struct ArkodeStepper::Impl {
   void process_step(double time, N_Vector yv) {
     const std::size_t m = size();
     const double* seen_y = arkode_book::read(yv);
-    const bool seen =
-        fused_valid && (fused_in_y ? seen_y == y_data.data() && arkode_book::version(yv) == fused_y_version
-                                   : same_state(seen_y, cache_y.data(), m));
+    const bool seen = fused_valid && (fused_y_version != 0 ? seen_y == y_data.data() &&
+                                                                 arkode_book::version(yv) == fused_y_version
+                                                           : same_state(seen_y, cache_y.data(), m));
     if (!seen) {
       ++fused_misses;
       evaluate_projected(time, seen_y);
@@ -440,15 +436,14 @@ struct ArkodeStepper::Impl {
     if (res.projection_changed) {
       std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), y_end + 6 * n);
       y_end[6 * n + k + 1] += res.projection_released_j;
-      if (!fused_in_y) {
+      if (fused_y_version == 0) {
         std::copy(res.projected_shear_m.begin(), res.projected_shear_m.end(), cache_y.begin() + 6 * n);
         cache_y[6 * n + k + 1] = y_end[6 * n + k + 1];
       }
       ++own.projections;
     }
     cache_valid = true;
-    cache_in_y = fused_in_y;
-    cache_y_version = fused_in_y ? arkode_book::version(yv) : 0;
+    cache_y_version = fused_y_version != 0 ? arkode_book::version(yv) : 0;
     end_ydot_reusable = seen && end_ydot != nullptr;
   }
 
@@ -457,7 +452,7 @@ struct ArkodeStepper::Impl {
   // Its values are then those of the cached evaluation at y' (the derivative of the same forces, rates
   // and powers, by the same operations), so a booked copy of them is f.
   bool end_derivative_applies(double time, N_Vector yv) const {
-    return end_ydot_reusable && cache_valid && cache_in_y && yv == y && time == cache_t &&
+    return end_ydot_reusable && cache_valid && cache_y_version != 0 && yv == y && time == cache_t &&
            arkode_book::version(y) == cache_y_version && end_ydot_version != 0 &&
            arkode_book::version(end_ydot) == end_ydot_version;
   }

@@ -184,15 +184,7 @@ void release(N_Vector v) {
   forget_combination_of(data(v));
 }
 
-void settle(N_Vector v) {
-  const int i = find_copy(v);
-  if (i >= 0)
-    make_real(i);
-  else
-    hand_over(v, false);
-  stamp(v);
-  forget_combination_of(data(v));
-}
+void settle(N_Vector v) { modify(v); }  // the caller may read and write: what modify() prepares
 
 void settle_unowned_sources() {
   for (int i = 0; i < bk().n_copies; ++i)

@@ -318,7 +318,9 @@ TEST(ArkodeFixedSteps, OneForceEvaluationPerStageAndNoMore) {
         << k.table << ": " << rk.statistics();
     EXPECT_GT(c.projections, 0) << k.table;
     // And one real whole-state copy per step where ERKStep asks for four (y_n+1 into y_n; the others are
-    // booked, arkode_vector_book.hpp); a resize or a reset adds a few.
+    // booked, arkode_vector_book.hpp). A resize copies y into ARKODE's new y_n and starts the next step
+    // from a fresh f_n: measured 1621 copies for 1500 steps and 60 resizes, about 2 per resize; up to 4
+    // are allowed. Without the book each of ERKStep's four copies a step would be made (6000 here).
     if (k.projection_in_pass) {
       const auto copies = static_cast<long>(arkode_book::copies_made() - copies0);
       EXPECT_LE(copies, c.steps + 4 * c.resizes + 4) << k.table << ": " << rk.statistics();
