@@ -187,7 +187,6 @@ struct ArkodeStepper::Impl {
   N_Vector end_ydot = nullptr;
   std::uint64_t end_ydot_version = 0;
   bool end_ydot_reusable = false;  // process_step() found y_n+1 to be the state that evaluation saw
-  bool last_rhs_was_end_state = false;
   // Fixed steps: the error-weight vector unit_weights() last filled with ones (create_memory()).
   N_Vector unit_weights_of = nullptr;
   sunindextype unit_weights_length = 0;
@@ -457,7 +456,8 @@ struct ArkodeStepper::Impl {
            arkode_book::version(end_ydot) == end_ydot_version;
   }
 
-  void rhs(double time, const double* Y, double* D) {
+  // Returns whether it was the end state's evaluation (evaluate_projected()).
+  bool rhs(double time, const double* Y, double* D) {
     // The last stage of an FSAL table is the new state at the end of the step (butcher_tables.hpp):
     // kept, it serves the projection and the row without another force evaluation. Fixed steps keep
     // the stages at the step's end only (c = 1: also stage 4 of classic-rk4, one copy of y more);
@@ -466,7 +466,6 @@ struct ArkodeStepper::Impl {
         choice.adaptive || std::abs(time - step_end) <= 1e3 * std::numeric_limits<double>::epsilon() *
                                                             (std::abs(step_end) + choice.dt_s);
     const bool end_state = fused_projection && at_step_end && ++end_calls == end_calls_expected;
-    last_rhs_was_end_state = end_state;
     Derivative d{this, Y, D};
     bool filled = false;
     const ForceResult& r = end_state ? evaluate_projected(time, Y, &d, &filled)
@@ -489,6 +488,7 @@ struct ArkodeStepper::Impl {
     D[6 * n + k] = r.damping_power_w;
     D[6 * n + k + 1] = r.slip_power_w;
     D[6 * n + k + 2] = r.external_power_w;
+    return end_state;
   }
 
   // g_j = overlap of slot j (m; negative: gap), from the narrow phase at Y.
@@ -853,8 +853,7 @@ struct ArkodeStepper::Impl {
         return;
       }
       double* D = arkode_book::overwrite(ydot);  // written below, not by a vector operation
-      self.rhs(time, arkode_book::read(yv), D);
-      if (self.last_rhs_was_end_state) {
+      if (self.rhs(time, arkode_book::read(yv), D)) {
         self.end_ydot = ydot;
         self.end_ydot_version = arkode_book::version(ydot);
       }

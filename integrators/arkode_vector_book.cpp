@@ -161,20 +161,16 @@ void copy(N_Vector x, N_Vector z) {
   if (of == z) return;  // x is a copy of z
   const int i = find_copy(z);
   if (i >= 0 && bk().copies[i].of == of) return;  // z is a copy of it already
+  // z's content is replaced (a new version; its own copies get the old one; a combination into it is
+  // forgotten): by a real copy when z does not own its data, else by the booking.
+  double* out = overwrite(z);
   if (!owns(z)) {
-    double* out = overwrite(z);
     copy_values(data(of), out, NV_LENGTH_S(z));
     return;
   }
-  if (i >= 0) drop(i);
-  hand_over(z, true);
   if (bk().n_copies == Book::kMax) make_real(0);
   bk().copies[bk().n_copies++] = Booked{z, of};
-  stamp(z);
-  forget_combination_of(data(z));  // its content changed (a combination into it would be stale)
 }
-
-bool same_content(N_Vector a, N_Vector b) { return source(a) == source(b); }
 
 void release(N_Vector v) {
   const int i = find_copy(v);

@@ -74,8 +74,6 @@ double* modify(N_Vector v);
 // z's content becomes x's: booked when z owns its data, copied now otherwise (nothing when z already
 // holds it).
 void copy(N_Vector x, N_Vector z);
-// Whether a and b hold the same content by the book (one is a copy of the other, or both of a third).
-bool same_content(N_Vector a, N_Vector b);
 // Before v is destroyed or gets another array: its copies get the content, v leaves the book.
 void release(N_Vector v);
 // Before v's data is read or written outside these operations.
