@@ -14,10 +14,20 @@ namespace dem2d {
 
 namespace {
 
-// Every pair slot has body B > body A (ContactList::pairs_ascending).
-bool pairs_ascend(const std::vector<ContactSlot>& slots) {
-  return std::all_of(slots.begin(), slots.end(),
-                     [](const ContactSlot& s) { return s.key.is_wall() || s.key.body_b > s.key.body_a; });
+// Whether every pair slot has body B > body A (ContactList::pairs_ascending), and the prefix maxima of
+// the bodies the slots touch per block (ContactList::body_reach).
+bool slot_order(const std::vector<ContactSlot>& slots, std::vector<std::uint32_t>& body_reach) {
+  bool ascending = true;
+  std::uint32_t reach = 0;
+  body_reach.resize((slots.size() + kReachBlockSlots - 1) / kReachBlockSlots);
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    const ContactKey& key = slots[k].key;
+    ascending = ascending && (key.is_wall() || key.body_b > key.body_a);
+    reach = std::max(reach, key.body_a + 1);
+    if (!key.is_wall()) reach = std::max(reach, key.body_b + 1);
+    if ((k + 1) % kReachBlockSlots == 0 || k + 1 == slots.size()) body_reach[k / kReachBlockSlots] = reach;
+  }
+  return ascending;
 }
 
 double effective_mass(const Scene& scene, std::uint32_t a, std::uint32_t b) {
@@ -257,7 +267,7 @@ void ContactList::finish_build(const StateView& state, std::vector<std::int64_t>
       if (hot_fits) hot[k] = hot_slot_of(slots[k]);
     }
   }
-  pairs_ascending = pairs_ascend(slots);
+  pairs_ascending = slot_order(slots, body_reach);
   reference_position_.assign(state.position, state.position + 3 * state.body_count);
   ++build_count;
 }
@@ -277,7 +287,7 @@ void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_ski
   });
   if (hot_fits)
     for (const ContactSlot& s : slots) hot.push_back(hot_slot_of(s));
-  pairs_ascending = pairs_ascend(slots);
+  pairs_ascending = slot_order(slots, body_reach);
   skin_m = saved_skin_m;
   build_count = saved_build_count;
   reference_position_ = std::move(saved_reference_position);

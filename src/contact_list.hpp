@@ -25,6 +25,8 @@
 namespace dem2d {
 
 inline constexpr std::uint32_t kWallBody = 0xFFFFFFFFu;
+// Slots per block of ContactList::body_reach (and per segment of the streamed serial pass).
+inline constexpr std::size_t kReachBlockSlots = 2048;
 
 struct ContactKey {
   std::uint32_t body_a = 0;
@@ -89,6 +91,10 @@ class ContactList {
   // Every pair slot has body_b > body_a (written by every build and restore; the streamed serial pass of
   // force_evaluation.cpp relies on it).
   bool pairs_ascending = false;
+  // Per block of kReachBlockSlots slots: one past the largest body index that slots [0, end of the block)
+  // touch, A or B (a prefix maximum, so it never falls; written by every build and restore). The streamed
+  // serial pass zeroes the body forces just ahead of its slots with it, not in a pass of their own.
+  std::vector<std::uint32_t> body_reach;
   double skin_m = 0.0;
   std::uint64_t build_count = 0;
   // Plain-disc scenes: find candidates on the dense grid of disc_pairs.hpp (the same slots as the hashed

@@ -379,8 +379,9 @@ inline void add_body_loads(const Scene& scene, const StateView& state, const For
 
 // Bodies [begin, end) after their contact forces are final: the caller's hook, or gravity and loads.
 constexpr std::size_t kBodyChunk = 1024;
-// Slots per segment of the streamed serial disc pass (about 1000 bodies at 2 slots per disc).
-constexpr std::size_t kStreamSlots = 2048;
+// Slots per segment of the streamed serial disc pass (about 1000 bodies at 2 slots per disc); the blocks of
+// ContactList::body_reach.
+constexpr std::size_t kStreamSlots = kReachBlockSlots;
 void finish_bodies(const Scene& scene, const StateView& state, const ForceRequest& request, double* f,
                    std::size_t begin, std::size_t end, std::size_t part, Accumulator& acc) {
   const BodyForceHook& hook = request.body_hook;
@@ -567,8 +568,19 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     throw std::logic_error(
         "evaluate_forces: project_shear needs the plain-disc lanes (shear_projection_in_pass)");
   if (disc_kernel && !threaded) {
-    r.generalized_force.assign(3 * n, 0.0);
+    r.generalized_force.resize(3 * n);
     double* f = r.generalized_force.data();
+    // The forces are zeroed just ahead of the slots that add into them (ContactList::body_reach), while
+    // the adds and the body pass find them in cache: a separate zero fill reads and writes the whole
+    // array once more from memory (studies/bench/RESULTS.md, round 10).
+    std::size_t zeroed = 0;  // bodies [0, zeroed) are zeroed
+    const auto zero_to = [&](std::size_t body) {
+      if (body <= zeroed) return;
+      std::fill(f + 3 * zeroed, f + 3 * body, 0.0);
+      zeroed = body;
+    };
+    const bool streamed = list.pairs_ascending && list.body_reach.size() * kStreamSlots >= n_slots;
+    if (!streamed) zero_to(n);
     DiscPassOutput out;
     out.force = f;
     out.normal_force = ctx.normal_force;
@@ -581,18 +593,21 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     // chunks in body order and every sum continues in slot or body order, so the bits are those of one
     // pass over all slots followed by one over all bodies. Measured effect: studies/bench/RESULTS.md,
     // round 8.
-    const std::size_t segment = list.pairs_ascending ? kStreamSlots : std::max<std::size_t>(n_slots, 1);
+    const std::size_t segment = streamed ? kStreamSlots : std::max<std::size_t>(n_slots, 1);
     std::size_t finished = 0;  // bodies [0, finished) are done
     for (std::size_t k0 = 0; k0 < n_slots; k0 += segment) {
       out.begin = k0;
       out.end = std::min(n_slots, k0 + segment);
+      if (streamed) zero_to(std::min<std::size_t>(n, list.body_reach[(out.end - 1) / kStreamSlots]));
       evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
       const std::size_t ready = out.end < n_slots ? list.slots[out.end].key.body_a : n;
       if (ready >= finished + kBodyChunk) {
+        zero_to(ready);  // bodies no slot touches yet
         finish_bodies(scene, state, request, f, finished, ready, 0, total);
         finished = ready;
       }
     }
+    zero_to(n);
     finish_bodies(scene, state, request, f, finished, n, 0, total);
   } else if (!threaded) {
     if (place)
@@ -620,17 +635,32 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const std::size_t body_begin = part.body_bound[t], body_end = part.body_bound[t + 1];
-      std::fill(f + 3 * body_begin, f + 3 * body_end, 0.0);
+      // A thread adds only into the bodies it owns; they are zeroed just ahead of its slots, as in the
+      // serial pass (ContactList::body_reach; the gathered ones are overwritten by the gather).
+      std::size_t zeroed = body_begin;
+      const auto zero_to = [&](std::size_t body) {
+        body = std::min(body, body_end);
+        if (body <= zeroed) return;
+        std::fill(f + 3 * zeroed, f + 3 * body, 0.0);
+        zeroed = body;
+      };
+      const bool streamed = list.body_reach.size() * kStreamSlots >= n_slots;
+      if (!streamed) zero_to(body_end);
       DiscPassOutput out;
-      out.begin = part.slot_bound[t];
-      out.end = part.slot_bound[t + 1];
       out.force = f;
       out.boundary = &boundary;
       out.normal_force = ctx.normal_force;
       out.shear_force = ctx.shear_force;
       out.phase = ctx.phase;
       out.new_history = new_history;
-      evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
+      const std::size_t slot_end = part.slot_bound[t + 1];
+      for (std::size_t k0 = part.slot_bound[t]; k0 < slot_end; k0 = out.end) {
+        out.begin = k0;
+        out.end = streamed ? std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots) : slot_end;
+        if (streamed) zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
+        evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
+      }
+      zero_to(body_end);
 #pragma omp barrier
       gather_boundary_bodies(part, t, f);
       finish_bodies(scene, state, request, f, body_begin, body_end, t, body_parts[t]);

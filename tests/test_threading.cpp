@@ -190,6 +190,69 @@ TEST(Threading, DiscKernelRateFormEqualsGenericBits) {
   EXPECT_EQ(generic.active_contacts, kernel.active_contacts);
 }
 
+// The disc passes zero the body forces just ahead of the slots that add into them (ContactList::body_reach),
+// in segments of kReachBlockSlots slots, not in a fill of their own. A long strip of about 3 segments'
+// worth of pressed discs, with every seventh disc lifted clear of all others (a body no slot touches, in
+// the middle of the numbering) and the last ones too: a result reused from a pass at another state, so
+// its array holds stale forces, must come out with the bits of a fresh generic pass, serial and threaded.
+TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
+  testing::SceneBuilder b;
+  b.scene.material.normal_stiffness_n_m = 1e8;
+  b.scene.material.shear_stiffness_n_m = 5e7;
+  b.scene.material.normal_damping_ratio = 0.3;
+  b.scene.material.friction_angle_deg = 20.0;
+  b.scene.gravity_m_s2 = {0.0, -9.81};  // a lifted disc's force is its weight: stale, it would be twice that
+  const int n = 6000;
+  const double pitch = 1.95;  // radius 1: neighbours overlap by 0.05 m
+  b.scene.domain = {-2.0, n * pitch + 2.0, 0.0, 50.0};
+  for (int i = 0; i < n; ++i) {
+    const bool lifted = i % 7 == 3 || i >= n - 5;
+    const double row_y = (i % 2 == 0) ? 1.0 : 1.0 + pitch * std::sqrt(3.0) / 2.0;
+    b.disc({i * pitch / 2.0, lifted ? 30.0 + (i % 5) * 3.0 : row_y}, 1.0);
+  }
+  const Scene& scene = b.finalize();
+  const BodyStateArray state = b.state();
+  BodyStateArray pressed = state;
+  for (std::size_t i = 0; i < pressed.body_count; ++i) pressed.position()[3 * i + 1] *= 0.97;
+  ContactList list;
+  list.skin_m = default_skin(scene);
+  std::vector<std::int64_t> previous;
+  list.build(scene, state.view(), previous);
+  ASSERT_GT(list.slots.size(), 2 * kReachBlockSlots);  // several segments
+  ASSERT_TRUE(list.pairs_ascending);
+  std::vector<ContactHistory> history(list.slots.size());
+  ForceRequest req;
+  req.form = ShearForm::increment;
+  req.dt_s = 1e-5;
+  req.history = history.data();
+  const auto evaluate = [&](const BodyStateArray& at, ForceWorkspace& ws, ForceResult& r, bool generic,
+                            int threads) {
+    ForcePassOptions o;
+    o.disc_kernel = !generic;
+    o.threaded = threads > 1;
+    o.min_parallel_slots = 0;
+    set_force_pass_options(o);
+    omp_set_num_threads(threads);
+    evaluate_forces(scene, at.view(), list, req, ws, r);
+    set_force_pass_options(ForcePassOptions{});
+  };
+  ForceWorkspace fresh_ws;
+  ForceResult reference;
+  evaluate(state, fresh_ws, reference, true, 1);
+  EXPECT_GT(reference.active_contacts, 4000u);
+  for (const int threads : {1, 2}) {
+    ForceWorkspace ws;
+    ForceResult reused;
+    evaluate(pressed, ws, reused, false, threads);  // stale forces, larger than the state's own
+    evaluate(state, ws, reused, false, threads);
+    ASSERT_EQ(reused.generalized_force.size(), reference.generalized_force.size());
+    for (std::size_t k = 0; k < reference.generalized_force.size(); ++k)
+      ASSERT_EQ(reused.generalized_force[k], reference.generalized_force[k])
+          << "threads " << threads << ", body " << k / 3 << ", component " << k % 3;
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
 }  // namespace
 }  // namespace dem2d
 
