@@ -33,6 +33,7 @@ CentralDifference::CentralDifference(const Scene& scene, const BodyStateArray& i
       table_(scene),
       plain_discs_(is_plain_disc_scene(scene)) {
   list_.skin_m = settings_.skin_m > 0.0 ? settings_.skin_m : default_skin(scene_);
+  list_.travel_bound = settings_.travel_bound;
   const std::size_t n = state_.body_count;
   next_.resize(n);
   if (settings_.dashpot == DashpotVelocity::extrapolated) dashpot_velocity_.assign(3 * n, 0.0);
@@ -96,6 +97,9 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row, bool
     in.position_next = next_.position();
     in.rebuild_ready = list_.rebuild_test_ready(scene_, state_.body_count);  // after any rebuild above
     in.rebuild_test = list_.rebuild_test();
+    in.travel_blocks = list_.travel_blocks();
+    block_speed2_.resize(body_parts_.size() * in.travel_blocks);  // zero: add_travel() leaves it so
+    in.block_speed2 = block_speed2_.data();
   }
   in.dashpot_next = extrapolated ? dashpot_velocity_.data() : nullptr;
   in.external_prev = external_prev_.data();
@@ -117,6 +121,10 @@ void CentralDifference::evaluate(bool startup, bool rebuild, bool full_row, bool
   slip_j_ += result_.slip_increment_j;
   BodyPassSums sums;
   for (const BodyPassSums& p : body_parts_) sums.add(p);
+  if (drift) {
+    list_.add_travel(in.rebuild_test, block_speed2_.data(), body_parts_.size(), dt);
+    rebuild_tests_ += sums.tested;
+  }
   external_j_ += sums.work_j;
   external_prev_.swap(external_now_);
 
@@ -149,19 +157,35 @@ bool CentralDifference::kick_drift() {
   const double dt = settings_.dt_s;
   const bool ready = list_.rebuild_test_ready(scene_, n);
   const ContactList::RebuildTest test = list_.rebuild_test();
-  constexpr std::size_t kChunk = 512;  // bodies
+  const std::size_t blocks = list_.travel_blocks();
+  const bool threads = threaded();
+  const std::size_t parts = threads ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
+  block_speed2_.resize(parts * blocks);
+  constexpr std::size_t kChunk = 512;  // bodies (whole travel blocks)
   const auto chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
-  const auto chunk = [&](std::ptrdiff_t c) {
+  const auto chunk = [&](std::ptrdiff_t c, std::size_t part) {
     const std::size_t begin = static_cast<std::size_t>(c) * kChunk, end = std::min(n, begin + kChunk);
-    return drift_bodies(x, vn, xn, dt, ready, test, begin, end) ? 1 : 0;
+    return drift_and_test(x, vn, xn, dt, ready, test, begin, end,
+                          blocks ? block_speed2_.data() + part * blocks : nullptr);
   };
   int moved = 0;
-  if (threaded()) {
-#pragma omp parallel for schedule(static) reduction(| : moved)
-    for (std::ptrdiff_t c = 0; c < chunks; ++c) moved |= chunk(c);
+  std::size_t tested = 0;
+  if (threads) {
+#pragma omp parallel for schedule(static) reduction(| : moved) reduction(+ : tested)
+    for (std::ptrdiff_t c = 0; c < chunks; ++c) {
+      const DriftOutcome d = chunk(c, static_cast<std::size_t>(omp_get_thread_num()));
+      moved |= d.moved ? 1 : 0;
+      tested += d.tested;
+    }
   } else {
-    for (std::ptrdiff_t c = 0; c < chunks; ++c) moved |= chunk(c);
+    for (std::ptrdiff_t c = 0; c < chunks; ++c) {
+      const DriftOutcome d = chunk(c, 0);
+      moved |= d.moved ? 1 : 0;
+      tested += d.tested;
+    }
   }
+  if (blocks) list_.add_travel(test, block_speed2_.data(), parts, dt);
+  rebuild_tests_ += tested;
   return !ready || moved != 0;
 }
 
@@ -267,6 +291,7 @@ void CentralDifference::restore(const CentralDifferenceCheckpoint& c) {
       dashpot_velocity_[k] = next_.velocity()[k] + 0.5 * settings_.dt_s * c.acceleration_prev[k];
   restored_acceleration_ = c.acceleration_prev;  // for a checkpoint before the next evaluation
   list_.restore(c.slots, c.skin_m, c.build_count, c.reference_position);
+  list_.bound_travel(state_.view());  // the travel bounds, measured at x_n
   history_ = c.history;
   damping_j_ = c.damping_j;
   slip_j_ = c.slip_j;
@@ -279,7 +304,8 @@ void CentralDifference::restore(const CentralDifferenceCheckpoint& c) {
 std::string CentralDifference::statistics() const {
   std::ostringstream s;
   s << "central-difference: steps " << step_ << ", force evaluations " << evaluations_
-    << ", contact list builds " << list_.build_count << ", candidate slots " << list_.slots.size();
+    << ", contact list builds " << list_.build_count << ", candidate slots " << list_.slots.size()
+    << ", rebuild tests on " << rebuild_tests_ << " body-steps";
   return s.str();
 }
 

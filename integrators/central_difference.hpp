@@ -27,6 +27,9 @@ struct CentralDifferenceSettings {
   DashpotVelocity dashpot = DashpotVelocity::extrapolated;
   double (*load_scale)(const void* context, double time_s) = nullptr;  // null: 1
   const void* load_context = nullptr;
+  // Skip the contact list's rebuild test while the travel bound shows no body can have moved far
+  // enough (ContactList::travel_bound_m): the same rebuilds and bits, fewer tests. Off for comparisons.
+  bool travel_bound = true;
 };
 
 // Everything the stepper carries from one step to the next, for an exact restart (a restored
@@ -65,6 +68,8 @@ class CentralDifference : public Stepper {
 
   // For tests and the ARKODE comparison: the committed history and list.
   const ContactList& contact_list() const { return list_; }
+  // Bodies times steps the contact list's rebuild test ran on (the travel bound skips the others).
+  std::uint64_t rebuild_test_body_steps() const { return rebuild_tests_; }
 
   CentralDifferenceCheckpoint checkpoint() const;
   // Replaces the whole carried state; throws std::invalid_argument when the sizes do not fit the scene.
@@ -115,6 +120,10 @@ class CentralDifference : public Stepper {
   double total0_j_ = 0.0;
   std::uint64_t step_ = 0;
   std::uint64_t evaluations_ = 0;
+  std::uint64_t rebuild_tests_ = 0;  // bodies times steps the rebuild test ran on (the travel bound skips it)
+  // Per part of the drift, per travel block: the largest |v_{n+1/2}|^2 (drift_bodies(); zero between
+  // steps).
+  std::vector<double> block_speed2_;
 };
 
 }  // namespace dem2d

@@ -26,6 +26,7 @@ void BodyPassSums::add(const BodyPassSums& p) {
   monitors.n_free += p.monitors.n_free;
   probe += p.probe;
   moved |= p.moved;
+  tested += p.tested;
 }
 
 namespace {
@@ -43,9 +44,11 @@ struct FreeBodyPass {
 
 // A free body (with or without load) under total force F: the kick, the next dashpot velocity and its
 // ledger terms.
+// speed2 is raised to |v_{n+1/2}|^2 (translation; a NaN is left out: such a state stops at check_row() of
+// the same step).
 template <bool kStartup, bool kDashpot, bool kRow>
 inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F, std::size_t i,
-                      BodyPassSums& s) {
+                      BodyPassSums& s, double& speed2) {
   const double* v = p.v + 3 * i;
   double* vn = p.vn + 3 * i;
   const double vn0 = v[0] + p.kick * F.fx * d.inv_mass;
@@ -54,6 +57,7 @@ inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F,
   vn[0] = vn0;
   vn[1] = vn1;
   vn[2] = vn2;
+  speed2 = std::max(speed2, vn0 * vn0 + vn1 * vn1);
   if constexpr (kDashpot) {
     p.dashpot[3 * i] = vn0 + p.half_dt * (F.fx * d.inv_mass);
     p.dashpot[3 * i + 1] = vn1 + p.half_dt * (F.fy * d.inv_mass);
@@ -75,9 +79,10 @@ inline void free_body(const FreeBodyPass& p, const BodyDynamics& d, BodyForce F,
   s.monitors.add(F.fx, F.fy, sx, sy);
 }
 
+// Returns the largest |v_{n+1/2}|^2 (translation) of bodies [begin, end).
 template <bool kStartup, bool kDashpot, bool kRow>
-void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t begin, std::size_t end,
-            BodyPassSums& sums) {
+double bodies(const BodyPassInput& in, const double* __restrict f, std::size_t begin, std::size_t end,
+              BodyPassSums& sums) {
   const BodyDynamicsTable& table = *in.table;
   const double dt = in.dt_s;
   FreeBodyPass p{in.x,
@@ -91,6 +96,7 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
   const BodyDynamics* __restrict dyn = table.dynamics.data();
   const BodyKind* __restrict kind = table.kind.data();
   BodyPassSums s = sums;  // in registers through the loop
+  double speed2 = 0.0;
   bool any_special = false;
   for (std::size_t i = begin; i < end; ++i) {
     if (kind[i] != BodyKind::free) {
@@ -99,7 +105,8 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
     }
     const BodyDynamics d = dyn[i];
     free_body<kStartup, kDashpot, kRow>(
-        p, d, BodyForce{f[3 * i] + d.mass_kg * gx, f[3 * i + 1] + d.mass_kg * gy, f[3 * i + 2]}, i, s);
+        p, d, BodyForce{f[3 * i] + d.mass_kg * gx, f[3 * i + 1] + d.mass_kg * gy, f[3 * i + 2]}, i, s,
+        speed2);
   }
   if (any_special) {
     // Loaded and fixed bodies, in body order: their external forces and work (trapezoid over
@@ -116,6 +123,7 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
         e[1] = -f[3 * i + 1];
         e[2] = -f[3 * i + 2];
         for (int c = 0; c < 3; ++c) in.velocity_next[3 * i + c] = v[c];
+        speed2 = std::max(speed2, v[0] * v[0] + v[1] * v[1]);
         if constexpr (kDashpot)
           for (int c = 0; c < 3; ++c) in.dashpot_next[3 * i + c] = v[c];
       } else {
@@ -123,47 +131,98 @@ void bodies(const BodyPassInput& in, const double* __restrict f, std::size_t beg
         e[0] = in.load_scale * b.external_force_n.x;
         e[1] = in.load_scale * b.external_force_n.y;
         e[2] = in.load_scale * b.external_torque_n_m;
-        free_body<kStartup, kDashpot, kRow>(p, dyn[i],
-                                            total_body_force(*in.scene, table, f, i, in.load_scale), i, s);
+        free_body<kStartup, kDashpot, kRow>(
+            p, dyn[i], total_body_force(*in.scene, table, f, i, in.load_scale), i, s, speed2);
       }
       if constexpr (!kStartup)
         for (int c = 0; c < 3; ++c) s.work_j += 0.5 * (in.external_prev[3 * j + c] + e[c]) * v[c] * dt;
     }
   }
   sums = s;
+  return speed2;
+}
+
+// The largest |v_{n+1/2}|^2 of bodies [begin, end) (a NaN stays, and skips no test).
+double largest_speed2(const double* __restrict velocity_next, std::size_t begin, std::size_t end) {
+  double speed2 = 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double vx = velocity_next[3 * i], vy = velocity_next[3 * i + 1];
+    const double s2 = vx * vx + vy * vy;
+    speed2 = s2 > speed2 || s2 != s2 ? s2 : speed2;
+  }
+  return speed2;
+}
+
+// The drift of bodies [begin, end) by travel block: for each piece [b0, b1) of the range inside one block,
+// kick(b0, b1) writes the piece's v_{n+1/2} and returns its largest |v_{n+1/2}|^2; then the piece drifts
+// and is tested, unless the block's travel bound clears it.
+template <typename Kick>
+DriftOutcome drift_by_block(const double* position, const double* velocity_next, double* position_next,
+                            double dt_s, bool test_ready, const ContactList::RebuildTest& test,
+                            std::size_t begin, std::size_t end, double* block_speed2, Kick&& kick) {
+  DriftOutcome out;
+  for (std::size_t b0 = begin; b0 < end;) {
+    const std::size_t block = b0 / kTravelBlockBodies;
+    const std::size_t b1 = std::min(end, (block + 1) * kTravelBlockBodies);
+    const double speed2 = kick(b0, b1);
+    const bool run_test = test_ready && !test.may_skip(block, speed2, dt_s);
+    if (drift_bodies(position, velocity_next, position_next, dt_s, run_test, test, b0, b1)) out.moved = true;
+    if (run_test) out.tested += b1 - b0;
+    if (block_speed2) {
+      double& b = block_speed2[block];
+      b = speed2 > b || speed2 != speed2 ? speed2 : b;
+    }
+    b0 = b1;
+  }
+  return out;
 }
 
 }  // namespace
 
 bool drift_bodies(const double* __restrict position, const double* __restrict velocity_next,
-                  double* __restrict position_next, double dt_s, bool rebuild_ready,
+                  double* __restrict position_next, double dt_s, bool run_test,
                   const ContactList::RebuildTest& test, std::size_t begin, std::size_t end) {
   // Two loops the compiler vectorises: the drift, then the test while x_{n+1} is in cache.
   for (std::size_t k = 3 * begin; k < 3 * end; ++k) position_next[k] = position[k] + dt_s * velocity_next[k];
-  if (!rebuild_ready) return false;
+  if (!run_test) return false;
   int moved = 0;
   for (std::size_t i = begin; i < end; ++i) moved |= test.moved(position_next, i) ? 1 : 0;
   return moved != 0;
+}
+
+DriftOutcome drift_and_test(const double* position, const double* velocity_next, double* position_next,
+                            double dt_s, bool test_ready, const ContactList::RebuildTest& test,
+                            std::size_t begin, std::size_t end, double* block_speed2) {
+  return drift_by_block(
+      position, velocity_next, position_next, dt_s, test_ready, test, begin, end, block_speed2,
+      [&](std::size_t b0, std::size_t b1) { return largest_speed2(velocity_next, b0, b1); });
 }
 
 void central_difference_bodies(void* input, double* f, std::size_t begin, std::size_t end, std::size_t part) {
   const BodyPassInput& in = *static_cast<const BodyPassInput*>(input);
   BodyPassSums& s = in.parts[part];
   // One instantiation per combination (the start always books a full row).
-  if (in.startup)
-    in.dashpot_next ? bodies<true, true, true>(in, f, begin, end, s)
-                    : bodies<true, false, true>(in, f, begin, end, s);
-  else if (in.full_row)
-    in.dashpot_next ? bodies<false, true, true>(in, f, begin, end, s)
-                    : bodies<false, false, true>(in, f, begin, end, s);
-  else
-    in.dashpot_next ? bodies<false, true, false>(in, f, begin, end, s)
-                    : bodies<false, false, false>(in, f, begin, end, s);
-  // The fused drift once the chunk's v_{n+1/2} is written (after bodies(): its restrict pointers do not
-  // outlive it).
-  if (in.position_next && drift_bodies(in.x, in.velocity_next, in.position_next, in.dt_s, in.rebuild_ready,
-                                       in.rebuild_test, begin, end))
-    s.moved = 1;
+  const auto kick = [&](std::size_t b0, std::size_t b1) {
+    if (in.startup)
+      return in.dashpot_next ? bodies<true, true, true>(in, f, b0, b1, s)
+                             : bodies<true, false, true>(in, f, b0, b1, s);
+    if (in.full_row)
+      return in.dashpot_next ? bodies<false, true, true>(in, f, b0, b1, s)
+                             : bodies<false, false, true>(in, f, b0, b1, s);
+    return in.dashpot_next ? bodies<false, true, false>(in, f, b0, b1, s)
+                           : bodies<false, false, false>(in, f, b0, b1, s);
+  };
+  if (!in.position_next) {
+    kick(begin, end);
+    return;
+  }
+  // The fused drift of each travel block's piece once its v_{n+1/2} is written (after bodies(): its
+  // restrict pointers do not outlive it).
+  const DriftOutcome d =
+      drift_by_block(in.x, in.velocity_next, in.position_next, in.dt_s, in.rebuild_ready, in.rebuild_test,
+                     begin, end, in.block_speed2 ? in.block_speed2 + part * in.travel_blocks : nullptr, kick);
+  s.tested += d.tested;
+  if (d.moved) s.moved = 1;
 }
 
 }  // namespace dem2d

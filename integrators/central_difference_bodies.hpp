@@ -37,8 +37,9 @@ struct BodyPassSums {
   double potential_j = 0.0;
   double work_j = 0.0;
   MonitorSums monitors;
-  double probe = 0.0;  // without the row's terms: the sum of v_{n+1/2}, finite unless the state is not
-  int moved = 0;       // fused drift: some body of the part moved far enough for a rebuild
+  double probe = 0.0;      // without the row's terms: the sum of v_{n+1/2}, finite unless the state is not
+  int moved = 0;           // fused drift: some body of the part moved far enough for a rebuild
+  std::size_t tested = 0;  // fused drift: bodies of the part the rebuild test ran on
   void add(const BodyPassSums& part);
 };
 
@@ -61,18 +62,35 @@ struct BodyPassInput {
   BodyPassSums* parts = nullptr;  // one per part
   // Fused drift (CentralDifference::advance_to): after the kick, x_{n+1} = x_n + dt v_{n+1/2} into
   // position_next (3N; null: no drift), and, when rebuild_ready, the rebuild test at x_{n+1} into the
-  // part's moved.
+  // part's moved, on each travel block unless its travel bound shows that none of its bodies can have
+  // moved far enough (drift_bodies()).
   double* position_next = nullptr;
   bool rebuild_ready = false;
   ContactList::RebuildTest rebuild_test{};
+  // Per part, travel_blocks entries: each travel block's largest |v_{n+1/2}|^2, raised by the drift
+  // (the caller zeroes them and adds the step to the bound from them afterwards); null: not kept.
+  double* block_speed2 = nullptr;
+  std::size_t travel_blocks = 0;
 };
 
 // x_{n+1} = x_n + dt v_{n+1/2} for bodies [begin, end), written into position_next (not position), then,
-// when rebuild_ready, the contact list's rebuild test there; returns whether some body moved far enough
-// for a rebuild. The drift of CentralDifference, fused into the body pass or on its own (kick_drift()).
+// when run_test, the contact list's rebuild test there; returns whether some body moved far enough for a
+// rebuild.
 bool drift_bodies(const double* position, const double* velocity_next, double* position_next, double dt_s,
-                  bool rebuild_ready, const ContactList::RebuildTest& test, std::size_t begin,
-                  std::size_t end);
+                  bool run_test, const ContactList::RebuildTest& test, std::size_t begin, std::size_t end);
+
+// The drift of CentralDifference, fused into the body pass (central_difference_bodies()) or on its own
+// (drift_and_test(), for kick_drift()): drift_bodies() on each piece of [begin, end) inside one travel block
+// (kTravelBlockBodies), with the test when test_ready and the block's travel bound does not clear it
+// (RebuildTest::may_skip with the piece's largest |v_{n+1/2}|). block_speed2 (indexed by block; may be
+// null) is raised to each piece's largest |v_{n+1/2}|^2.
+struct DriftOutcome {
+  bool moved = false;      // some body moved far enough for a rebuild
+  std::size_t tested = 0;  // bodies the test ran on
+};
+DriftOutcome drift_and_test(const double* position, const double* velocity_next, double* position_next,
+                            double dt_s, bool test_ready, const ContactList::RebuildTest& test,
+                            std::size_t begin, std::size_t end, double* block_speed2);
 
 // ForceRequest::body_hook's function, context a BodyPassInput.
 void central_difference_bodies(void* input, double* contact_force, std::size_t begin, std::size_t end,

@@ -30,6 +30,14 @@ bool slot_order(const std::vector<ContactSlot>& slots, std::vector<std::uint32_t
   return ascending;
 }
 
+// The largest |x| or |y| of a 3N position array.
+double coordinate_extent(const std::vector<double>& position) {
+  double extent = 0.0;
+  for (std::size_t k = 0; k + 2 < position.size(); k += 3)
+    extent = std::max({extent, std::abs(position[k]), std::abs(position[k + 1])});
+  return extent;
+}
+
 double effective_mass(const Scene& scene, std::uint32_t a, std::uint32_t b) {
   const Body& ba = scene.bodies[a];
   if (b == kWallBody) return ba.mass_kg;
@@ -100,6 +108,8 @@ bool ContactList::rebuild_test_ready(const Scene& scene, std::size_t body_count)
                                   b.shapes[0].p0.x == 0.0 && b.shapes[0].p0.y == 0.0;
       rotation_arm_m_[i] = centred_circle && !disc_rotation_counts ? 0.0 : b.bounding_radius_m;
     }
+    arms_zero_ =
+        std::all_of(rotation_arm_m_.begin(), rotation_arm_m_.end(), [](double a) { return a == 0.0; });
   }
   return true;
 }
@@ -269,7 +279,35 @@ void ContactList::finish_build(const StateView& state, std::vector<std::int64_t>
   }
   pairs_ascending = slot_order(slots, body_reach);
   reference_position_.assign(state.position, state.position + 3 * state.body_count);
+  reference_extent_m_ = coordinate_extent(reference_position_);
+  travel_bound_m_.assign((state.body_count + kTravelBlockBodies - 1) / kTravelBlockBodies, 0.0);
   ++build_count;
+}
+
+void ContactList::add_travel(const RebuildTest& test, double* block_speed2, std::size_t parts, double dt_s) {
+  const std::size_t blocks = travel_bound_m_.size();
+  for (std::size_t c = 0; c < blocks; ++c) {
+    double speed2 = 0.0;
+    for (std::size_t p = 0; p < parts; ++p) {
+      const double s2 = block_speed2[p * blocks + c];
+      speed2 = s2 > speed2 || s2 != s2 ? s2 : speed2;  // a NaN stays
+      block_speed2[p * blocks + c] = 0.0;
+    }
+    travel_bound_m_[c] = test.travel_m ? test.travel_after(c, speed2, dt_s) : kNoTravelBound;
+  }
+}
+
+void ContactList::bound_travel(const StateView& state) {
+  travel_bound_m_.clear();
+  if (reference_position_.size() != 3 * state.body_count) return;
+  travel_bound_m_.assign((state.body_count + kTravelBlockBodies - 1) / kTravelBlockBodies, 0.0);
+  for (std::size_t i = 0; i < state.body_count; ++i) {
+    const double dx = state.position[3 * i] - reference_position_[3 * i];
+    const double dy = state.position[3 * i + 1] - reference_position_[3 * i + 1];
+    const double d = std::sqrt(dx * dx + dy * dy) * (1.0 + 1e-12);
+    double& worst = travel_bound_m_[i / kTravelBlockBodies];
+    worst = std::isfinite(d) ? std::max(worst, d) : kNoTravelBound;
+  }
 }
 
 void ContactList::build(const Scene& scene, const StateView& state, std::vector<ContactHistory>& history) {
@@ -291,6 +329,8 @@ void ContactList::restore(std::vector<ContactSlot> saved_slots, double saved_ski
   skin_m = saved_skin_m;
   build_count = saved_build_count;
   reference_position_ = std::move(saved_reference_position);
+  reference_extent_m_ = coordinate_extent(reference_position_);
+  travel_bound_m_.clear();
 }
 
 double default_skin(const Scene& scene) {

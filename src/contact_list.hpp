@@ -25,6 +25,10 @@
 namespace dem2d {
 
 inline constexpr std::uint32_t kWallBody = 0xFFFFFFFFu;
+inline constexpr double kNoTravelBound = 1e300;  // RebuildTest::travel_after: no bound known
+// Bodies per block of ContactList's travel bound (consecutive indices, so a block is a patch of a spatially
+// sorted packing: a fast body lets only its own block's test run).
+inline constexpr std::size_t kTravelBlockBodies = 256;
 // Slots per block of ContactList::body_reach (and per segment of the streamed serial pass).
 inline constexpr std::size_t kReachBlockSlots = 2048;
 
@@ -125,6 +129,21 @@ class ContactList {
     const double* reference;  // 3N
     const double* arm;        // N
     double limit_m;           // half the skin
+    // The travel bound (ContactList::travel_bound_m) and what it may skip: with every arm 0, no body of
+    // travel block c can have moved farther from its reference than travel_m[c], so while the bound
+    // after the step ahead stays at most limit_m, every moved() of the block would be false and the
+    // test need not run there.
+    const double* travel_m = nullptr;  // per travel block; null: no bound
+    double margin_m = 0.0;  // per step: the rounding of x + dt v and of the test (see rebuild_test())
+    // The bound of block c after one more step of x_{n+1} = x_n + dt v_{n+1/2} in which none of its
+    // bodies is faster than sqrt(max_speed2_m2_s2) (kNoTravelBound when there is no bound, or a NaN).
+    double travel_after(std::size_t block, double max_speed2_m2_s2, double dt_s) const {
+      if (!travel_m) return kNoTravelBound;
+      return travel_m[block] + dt_s * std::sqrt(max_speed2_m2_s2) * (1.0 + 1e-12) + margin_m;
+    }
+    bool may_skip(std::size_t block, double max_speed2_m2_s2, double dt_s) const {
+      return travel_after(block, max_speed2_m2_s2, dt_s) <= limit_m * (1.0 - 1e-12);
+    }
     bool moved(const double* position, std::size_t body) const {
       const double* ref = reference + 3 * body;
       const double* x = position + 3 * body;
@@ -136,8 +155,29 @@ class ContactList {
   };
   bool rebuild_test_ready(const Scene& scene, std::size_t body_count) const;
   RebuildTest rebuild_test() const {
-    return {reference_position_.data(), rotation_arm_m_.data(), 0.5 * skin_m};
+    RebuildTest t{reference_position_.data(), rotation_arm_m_.data(), 0.5 * skin_m};
+    if (!travel_bound || !arms_zero_ || travel_bound_m_.empty()) return t;
+    t.travel_m = travel_bound_m_.data();
+    // fl(x + fl(dt v)) errs by at most 2^-53 (|x| + dt |v|) a component, and while the test is skipped
+    // every |x| is below the reference's largest coordinate plus half the skin; 1e-15 of that (about
+    // 9 times 2^-53) also covers the test's own subtraction, products and square root.
+    t.margin_m = 1e-15 * (reference_extent_m_ + skin_m);
+    return t;
   }
+  // A bound per travel block (kTravelBlockBodies consecutive bodies) on the distance any of its bodies
+  // has travelled since the last build, for a stepper that skips the rebuild test of a block while its
+  // bound stays below half the skin (RebuildTest::may_skip; only when every rotation arm is 0, so the
+  // test measures translation alone). Every build sets the bounds to 0, and the stepper adds each step
+  // (add_travel); restore() leaves them unknown until the stepper measures them (bound_travel) or the
+  // next build.
+  bool travel_bound = true;  // off: the test runs every step (the same rebuilds; for comparisons)
+  std::size_t travel_blocks() const { return travel_bound_m_.size(); }
+  // One step: block c's bound grows by test.travel_after() with the largest of the parts' speeds
+  // (block_speed2[part * travel_blocks() + c], which are then zeroed).
+  void add_travel(const RebuildTest& test, double* block_speed2, std::size_t parts, double dt_s);
+  // Sets each block's bound to the largest displacement of its bodies in state from their reference
+  // (rounded up); no bound before any build.
+  void bound_travel(const StateView& state);
 
   // For checkpoints: the positions of the last build, and an exact restore of slots, skin, build
   // count and those positions (the scratch grid and boxes are rebuilt on the next build).
@@ -174,6 +214,9 @@ class ContactList {
   mutable const Scene* arm_scene_ = nullptr;
   mutable bool arm_rotation_counts_ = false;
   mutable std::vector<double> rotation_arm_m_;
+  mutable bool arms_zero_ = false;      // every rotation_arm_m_ is 0
+  double reference_extent_m_ = 0.0;     // the largest |x| or |y| of reference_position_
+  std::vector<double> travel_bound_m_;  // per travel block; empty: unknown
 };
 
 // Axis-aligned box of a primitive at the given state, expanded by margin on every side.

@@ -7,15 +7,22 @@
 //  2. the dense disc grid gives the same slots, key for key, as the hashed CellGrid with the same
 //     distance filter, so switching it changes no result;
 //  3. every pair slot has body B > body A, and the lanes' HotSlot copy equals the slots after every build
-//     and restore (what the streamed pass and the lanes rely on).
+//     and restore (what the streamed pass and the lanes rely on);
+//  4. the travel bound (ContactList::travel_bound_m_) only skips tests that would have said "not moved":
+//     a central-difference run with it rebuilds at the same steps and ends in the same bits as one that
+//     tests every body every step, serial and threaded.
 // Scene: 400 discs, radii uniform in [0.5, 1] m (the bench deck's ratio of 2), dense random placement
 // in a 40 m x 40 m box, with some discs touching every wall.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "contact_list.hpp"
+#include "critical_time_step.hpp"
+#include "force_evaluation.hpp"
 #include "test_support.hpp"
 
 namespace dem2d {
@@ -172,6 +179,68 @@ TEST(ContactList, PairsHaveBAboveAAndTheHotCopyMatchesTheSlots) {
       restored.restore(list.slots, list.skin_m, list.build_count, list.reference_position());
       check(restored, "restored");
     }
+  }
+}
+
+// Property 4. 1200 discs (radii uniform in [0.5, 1] m, kn = 1e8 N/m, ks = 5e7 N/m, friction 0.5, normal
+// damping ratio 0.3) on a loose lattice under gravity, all slow (0.05 m/s) but for six fast ones (5 m/s)
+// among the first 256 bodies, for 1500 steps of 0.1 of the critical step: the fast ones force rebuilds
+// every few steps while the other travel blocks stay below half the skin for hundreds of steps.
+TEST(ContactList, TravelBoundSkipsOnlyTestsThatCouldNotFire) {
+  testing::SceneBuilder b;
+  b.scene.material.normal_stiffness_n_m = 1e8;
+  b.scene.material.shear_stiffness_n_m = 5e7;
+  b.scene.material.normal_damping_ratio = 0.3;
+  b.scene.material.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
+  b.scene.gravity_m_s2 = {0.0, -9.81};
+  const int columns = 40, rows = 30;
+  const double pitch = 2.1;
+  b.scene.domain = {0.0, columns * pitch + 1.0, 0.0, rows * pitch + 1.0};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < columns * rows; ++i) {
+    const double angle = 2.0 * M_PI * u(rng);
+    const double speed = (i % 41 == 7 && i < 256) ? 5.0 : 0.05;
+    b.disc({(i % columns + 0.5) * pitch, (i / columns + 0.5) * pitch}, 0.5 + 0.5 * u(rng),
+           {speed * std::cos(angle), speed * std::sin(angle)});
+  }
+  const Scene& scene = b.finalize();
+  const double dt = 0.1 * critical_time_step(scene).dt_s;
+  const std::uint64_t steps = 1500;
+  struct Outcome {
+    BodyStateArray state;
+    std::uint64_t builds, tested;
+  };
+  const auto run = [&](bool bound, int threads) {
+    ForcePassOptions o;
+    o.threaded = threads > 1;
+    o.min_parallel_slots = 0;
+    set_force_pass_options(o);
+    omp_set_num_threads(threads);
+    CentralDifferenceSettings settings;
+    settings.dt_s = dt;
+    settings.travel_bound = bound;
+    CentralDifference stepper(scene, b.state(), settings);
+    stepper.advance_to(steps / 2);  // two calls: the drift of each call's first step on its own
+    stepper.advance_to(steps);
+    set_force_pass_options(ForcePassOptions{});
+    omp_set_num_threads(omp_get_num_procs());
+    return Outcome{stepper.synchronized_state(), stepper.contact_list().build_count,
+                   stepper.rebuild_test_body_steps()};
+  };
+  const Outcome every = run(false, 1);
+  const Outcome n = {{}, 0, static_cast<std::uint64_t>(columns * rows)};
+  EXPECT_EQ(every.tested, n.tested * steps);  // every body, every step
+  EXPECT_GE(every.builds, 20u);               // the fast ones make the list rebuild often
+  for (const int threads : {1, 2}) {
+    const Outcome bounded = run(true, threads);
+    EXPECT_EQ(bounded.builds, every.builds) << threads << " threads";
+    ASSERT_EQ(bounded.state.data.size(), every.state.data.size());
+    EXPECT_EQ(std::memcmp(bounded.state.data.data(), every.state.data.data(),
+                          every.state.data.size() * sizeof(double)),
+              0)
+        << threads << " threads";
+    EXPECT_LT(bounded.tested, every.tested / 2) << threads << " threads";  // most tests skipped
   }
 }
 
