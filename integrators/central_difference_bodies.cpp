@@ -148,7 +148,7 @@ double largest_speed2(const double* __restrict velocity_next, std::size_t begin,
   for (std::size_t i = begin; i < end; ++i) {
     const double vx = velocity_next[3 * i], vy = velocity_next[3 * i + 1];
     const double s2 = vx * vx + vy * vy;
-    speed2 = s2 > speed2 || s2 != s2 ? s2 : speed2;
+    speed2 = max_keeping_nan(speed2, s2);
   }
   return speed2;
 }
@@ -168,10 +168,7 @@ DriftOutcome drift_by_block(const double* position, const double* velocity_next,
     const bool run_test = test_ready && !test.may_skip(block, speed2, dt_s);
     if (drift_bodies(position, velocity_next, position_next, dt_s, run_test, test, b0, b1)) out.moved = true;
     if (run_test) out.tested += b1 - b0;
-    if (block_speed2) {
-      double& b = block_speed2[block];
-      b = speed2 > b || speed2 != speed2 ? speed2 : b;
-    }
+    if (block_speed2) block_speed2[block] = max_keeping_nan(block_speed2[block], speed2);
     b0 = b1;
   }
   return out;

@@ -290,7 +290,7 @@ void ContactList::add_travel(const RebuildTest& test, double* block_speed2, std:
     double speed2 = 0.0;
     for (std::size_t p = 0; p < parts; ++p) {
       const double s2 = block_speed2[p * blocks + c];
-      speed2 = s2 > speed2 || s2 != s2 ? s2 : speed2;  // a NaN stays
+      speed2 = max_keeping_nan(speed2, s2);
       block_speed2[p * blocks + c] = 0.0;
     }
     travel_bound_m_[c] = test.travel_m ? test.travel_after(c, speed2, dt_s) : kNoTravelBound;

@@ -26,6 +26,8 @@ namespace dem2d {
 
 inline constexpr std::uint32_t kWallBody = 0xFFFFFFFFu;
 inline constexpr double kNoTravelBound = 1e300;  // RebuildTest::travel_after: no bound known
+// The larger of two squared speeds of the travel bound, where a NaN wins (and then skips no test).
+inline double max_keeping_nan(double a, double b) { return b > a || b != b ? b : a; }
 // Bodies per block of ContactList's travel bound (consecutive indices, so a block is a patch of a spatially
 // sorted packing: a fast body lets only its own block's test run).
 inline constexpr std::size_t kTravelBlockBodies = 256;

@@ -395,6 +395,20 @@ void finish_bodies(const Scene& scene, const StateView& state, const ForceReques
   for (std::size_t i = begin; i < end; ++i) add_body_loads(scene, state, request, f, i, acc);
 }
 
+// The body forces of [zeroed, end) zeroed on demand, ahead of the slots that add into them: operator()(b)
+// zeroes them up to body b (at most end) unless done already.
+struct ZeroAhead {
+  double* f;
+  std::size_t zeroed;  // bodies [start, zeroed) are zeroed
+  std::size_t end;
+  void operator()(std::size_t body) {
+    body = std::min(body, end);
+    if (body <= zeroed) return;
+    std::fill(f + 3 * zeroed, f + 3 * body, 0.0);
+    zeroed = body;
+  }
+};
+
 // Body -> slot table of a list build: each body's slots in ascending order, entry 2 slot + role.
 void build_gather_table(const ContactList& list, std::size_t n, ForceWorkspace& ws) {
   const std::size_t n_slots = list.slots.size();
@@ -573,12 +587,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     // The forces are zeroed just ahead of the slots that add into them (ContactList::body_reach), while
     // the adds and the body pass find them in cache: a separate zero fill reads and writes the whole
     // array once more from memory (studies/bench/RESULTS.md, round 10).
-    std::size_t zeroed = 0;  // bodies [0, zeroed) are zeroed
-    const auto zero_to = [&](std::size_t body) {
-      if (body <= zeroed) return;
-      std::fill(f + 3 * zeroed, f + 3 * body, 0.0);
-      zeroed = body;
-    };
+    ZeroAhead zero_to{f, 0, n};
     const bool streamed = list.pairs_ascending && list.body_reach.size() * kStreamSlots >= n_slots;
     if (!streamed) zero_to(n);
     DiscPassOutput out;
@@ -598,7 +607,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     for (std::size_t k0 = 0; k0 < n_slots; k0 += segment) {
       out.begin = k0;
       out.end = std::min(n_slots, k0 + segment);
-      if (streamed) zero_to(std::min<std::size_t>(n, list.body_reach[(out.end - 1) / kStreamSlots]));
+      if (streamed) zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
       evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
       const std::size_t ready = out.end < n_slots ? list.slots[out.end].key.body_a : n;
       if (ready >= finished + kBodyChunk) {
@@ -637,13 +646,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       const std::size_t body_begin = part.body_bound[t], body_end = part.body_bound[t + 1];
       // A thread adds only into the bodies it owns; they are zeroed just ahead of its slots, as in the
       // serial pass (ContactList::body_reach; the gathered ones are overwritten by the gather).
-      std::size_t zeroed = body_begin;
-      const auto zero_to = [&](std::size_t body) {
-        body = std::min(body, body_end);
-        if (body <= zeroed) return;
-        std::fill(f + 3 * zeroed, f + 3 * body, 0.0);
-        zeroed = body;
-      };
+      ZeroAhead zero_to{f, body_begin, body_end};
       const bool streamed = list.body_reach.size() * kStreamSlots >= n_slots;
       if (!streamed) zero_to(body_end);
       DiscPassOutput out;
