@@ -184,7 +184,7 @@ bool CentralDifference::kick_drift() {
       tested += d.tested;
     }
   }
-  if (blocks) list_.add_travel(test, block_speed2_.data(), parts, dt);
+  list_.add_travel(test, block_speed2_.data(), parts, dt);
   rebuild_tests_ += tested;
   return !ready || moved != 0;
 }

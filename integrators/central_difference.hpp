@@ -28,7 +28,7 @@ struct CentralDifferenceSettings {
   double (*load_scale)(const void* context, double time_s) = nullptr;  // null: 1
   const void* load_context = nullptr;
   // Skip the contact list's rebuild test while the travel bound shows no body can have moved far
-  // enough (ContactList::travel_bound_m): the same rebuilds and bits, fewer tests. Off for comparisons.
+  // enough (ContactList::travel_bound): the same rebuilds and bits, fewer tests. Off for comparisons.
   bool travel_bound = true;
 };
 
@@ -121,8 +121,8 @@ class CentralDifference : public Stepper {
   std::uint64_t step_ = 0;
   std::uint64_t evaluations_ = 0;
   std::uint64_t rebuild_tests_ = 0;  // bodies times steps the rebuild test ran on (the travel bound skips it)
-  // Per part of the drift, per travel block: the largest |v_{n+1/2}|^2 (drift_bodies(); zero between
-  // steps).
+  // Per part of the drift, per travel block: the largest |v_{n+1/2}|^2 (the fused drift and
+  // drift_and_test(); add_travel() zeroes it after each step).
   std::vector<double> block_speed2_;
 };
 

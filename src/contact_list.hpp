@@ -131,8 +131,8 @@ class ContactList {
     const double* reference;  // 3N
     const double* arm;        // N
     double limit_m;           // half the skin
-    // The travel bound (ContactList::travel_bound_m) and what it may skip: with every arm 0, no body of
-    // travel block c can have moved farther from its reference than travel_m[c], so while the bound
+    // The travel bound (ContactList::travel_bound, add_travel) and what it may skip: with every arm 0, no
+    // body of travel block c can have moved farther from its reference than travel_m[c], so while the bound
     // after the step ahead stays at most limit_m, every moved() of the block would be false and the
     // test need not run there.
     const double* travel_m = nullptr;  // per travel block; null: no bound

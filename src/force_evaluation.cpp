@@ -399,7 +399,7 @@ void finish_bodies(const Scene& scene, const StateView& state, const ForceReques
 // zeroes them up to body b (at most end) unless done already.
 struct ZeroAhead {
   double* f;
-  std::size_t zeroed;  // bodies [start, zeroed) are zeroed
+  std::size_t zeroed;  // the bodies from the first one given up to zeroed are zeroed
   std::size_t end;
   void operator()(std::size_t body) {
     body = std::min(body, end);
@@ -587,8 +587,9 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     // The forces are zeroed just ahead of the slots that add into them (ContactList::body_reach), while
     // the adds and the body pass find them in cache: a separate zero fill reads and writes the whole
     // array once more from memory (studies/bench/RESULTS.md, round 10).
+    // (body_reach is written with the slots by every build and restore, like pairs_ascending.)
     ZeroAhead zero_to{f, 0, n};
-    const bool streamed = list.pairs_ascending && list.body_reach.size() * kStreamSlots >= n_slots;
+    const bool streamed = list.pairs_ascending;
     if (!streamed) zero_to(n);
     DiscPassOutput out;
     out.force = f;
@@ -647,8 +648,6 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       // A thread adds only into the bodies it owns; they are zeroed just ahead of its slots, as in the
       // serial pass (ContactList::body_reach; the gathered ones are overwritten by the gather).
       ZeroAhead zero_to{f, body_begin, body_end};
-      const bool streamed = list.body_reach.size() * kStreamSlots >= n_slots;
-      if (!streamed) zero_to(body_end);
       DiscPassOutput out;
       out.force = f;
       out.boundary = &boundary;
@@ -659,8 +658,8 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       const std::size_t slot_end = part.slot_bound[t + 1];
       for (std::size_t k0 = part.slot_bound[t]; k0 < slot_end; k0 = out.end) {
         out.begin = k0;
-        out.end = streamed ? std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots) : slot_end;
-        if (streamed) zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
+        out.end = std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots);
+        zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
         evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
       }
       zero_to(body_end);

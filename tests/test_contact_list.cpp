@@ -8,7 +8,7 @@
 //     distance filter, so switching it changes no result;
 //  3. every pair slot has body B > body A, and the lanes' HotSlot copy equals the slots after every build
 //     and restore (what the streamed pass and the lanes rely on);
-//  4. the travel bound (ContactList::travel_bound_m_) only skips tests that would have said "not moved":
+//  4. the travel bound (ContactList::travel_bound) only skips tests that would have said "not moved":
 //     a central-difference run with it rebuilds at the same steps and ends in the same bits as one that
 //     tests every body every step, serial and threaded.
 // Scene: 400 discs, radii uniform in [0.5, 1] m (the bench deck's ratio of 2), dense random placement
