@@ -101,12 +101,15 @@ __attribute__((target("avx2"))) inline V body(const double* p, std::size_t i0, s
   return V{p[3 * i0 + c], p[3 * i1 + c], p[3 * i2 + c], p[3 * i3 + c]};
 }
 
-template <bool kRate>
+// kRate: the rate form, which reads no history (its shear displacement is the integrator's state) and
+// so loads none. kDashpotVelocity: whether the dashpot has velocities of its own (c.dv); without them the
+// dashpot takes v_n and v_t themselves, which is what the selects below keep then, so the two
+// instantiations give the same bits.
+template <bool kRate, bool kDashpotVelocity>
 __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
   const V dt = splat(c.dt), ks = splat(c.ks), mu = splat(c.mu), kn_pair = splat(c.kn_pair),
           kn_wall = splat(c.kn_wall), zero = splat(0.0), one = splat(1.0), half = splat(0.5);
-  const M clip_pair = mask(c.clip_pair), friction = mask(c.tangential),
-          dashpot_v = mask(c.has_dashpot_velocity);
+  const M clip_pair = mask(c.clip_pair), friction = mask(c.tangential);
   const M ks_positive = mask(c.ks > 0.0);
   const double* x = c.x;
   const double* v = c.v;
@@ -121,15 +124,21 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V xb = body(x, b0, b1, b2, b3, 0), yb = body(x, b0, b1, b2, b3, 1);
     const V ra = V{radius[a0], radius[a1], radius[a2], radius[a3]};
     const V rb = V{radius[b0], radius[b1], radius[b2], radius[b3]};
-    const ContactHistory* const* h = L.history + j;
-    const V pu = V{h[0]->shear_displacement_m, h[1]->shear_displacement_m, h[2]->shear_displacement_m,
-                   h[3]->shear_displacement_m};
-    const V pnd = V{h[0]->normal_damping_force_n, h[1]->normal_damping_force_n, h[2]->normal_damping_force_n,
-                    h[3]->normal_damping_force_n};
-    const V psd = V{h[0]->shear_damping_force_n, h[1]->shear_damping_force_n, h[2]->shear_damping_force_n,
-                    h[3]->shear_damping_force_n};
-    const V pss = V{h[0]->shear_spring_force_n, h[1]->shear_spring_force_n, h[2]->shear_spring_force_n,
-                    h[3]->shear_spring_force_n};
+    // The history of the last committed step (increment form only).
+    V pu = zero, pnd = zero, psd = zero, pss = zero;
+    if constexpr (!kRate) {
+      const ContactHistory* const* h = L.history + j;
+      pu = V{h[0]->shear_displacement_m, h[1]->shear_displacement_m, h[2]->shear_displacement_m,
+             h[3]->shear_displacement_m};
+      pnd = V{h[0]->normal_damping_force_n, h[1]->normal_damping_force_n, h[2]->normal_damping_force_n,
+              h[3]->normal_damping_force_n};
+      psd = V{h[0]->shear_damping_force_n, h[1]->shear_damping_force_n, h[2]->shear_damping_force_n,
+              h[3]->shear_damping_force_n};
+      pss = V{h[0]->shear_spring_force_n, h[1]->shear_spring_force_n, h[2]->shear_spring_force_n,
+              h[3]->shear_spring_force_n};
+      // carried_force(): the last committed step applied a force through the slot.
+      store(L.had + j, sel((pnd != zero) | (psd != zero) | (pss != zero), one, zero));
+    }
     const std::uint32_t* w = L.wall + j;
     const V wnx = V{c.wall_nx[w[0]], c.wall_nx[w[1]], c.wall_nx[w[2]], c.wall_nx[w[3]]};
     const V wny = V{c.wall_ny[w[0]], c.wall_ny[w[1]], c.wall_ny[w[2]], c.wall_ny[w[3]]};
@@ -137,8 +146,6 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V wpy = V{c.wall_py[w[0]], c.wall_py[w[1]], c.wall_py[w[2]], c.wall_py[w[3]]};
     store(L.ra + j, ra);
     store(L.rb + j, rb);
-    // carried_force(): the last committed step applied a force through the slot.
-    store(L.had + j, sel((pnd != zero) | (psd != zero) | (pss != zero), one, zero));
     // Pair: circle_circle(). gap = xb - xa; gap2 = dot(gap, gap).
     const V gx = xb - xa, gy = yb - ya;
     const V g2 = gx * gx + gy * gy;
@@ -169,13 +176,16 @@ __attribute__((target("avx2"))) void run_law(Lanes& L, const LawConstants& c) {
     const V vn = vrx * nx + vry * ny;
     const V vt = vrx * tx + vry * ty;
     // v_rel_d = -(dv_a + cross(dw_a, arm_a)) (+ dv_b + cross(dw_b, arm_b) for a pair).
-    const V dwa = body(dv, a0, a1, a2, a3, 2), dwb = body(dv, b0, b1, b2, b3, 2);
-    const V dax = -(body(dv, a0, a1, a2, a3, 0) + -dwa * aay),
-            day = -(body(dv, a0, a1, a2, a3, 1) + dwa * aax);
-    const V rdx = sel(wall, dax, dax + (body(dv, b0, b1, b2, b3, 0) + -dwb * aby));
-    const V rdy = sel(wall, day, day + (body(dv, b0, b1, b2, b3, 1) + dwb * abx));
-    const V vnd = sel(dashpot_v, rdx * nx + rdy * ny, vn);
-    const V vtd = sel(dashpot_v, rdx * tx + rdy * ty, vt);
+    V vnd = vn, vtd = vt;
+    if constexpr (kDashpotVelocity) {
+      const V dwa = body(dv, a0, a1, a2, a3, 2), dwb = body(dv, b0, b1, b2, b3, 2);
+      const V dax = -(body(dv, a0, a1, a2, a3, 0) + -dwa * aay),
+              day = -(body(dv, a0, a1, a2, a3, 1) + dwa * aax);
+      const V rdx = sel(wall, dax, dax + (body(dv, b0, b1, b2, b3, 0) + -dwb * aby));
+      const V rdy = sel(wall, day, day + (body(dv, b0, b1, b2, b3, 1) + dwb * abx));
+      vnd = rdx * nx + rdy * ny;
+      vtd = rdx * tx + rdy * ty;
+    }
     // normal_force().
     const V kn = sel(wall, kn_wall, kn_pair);
     const V cn = sel(wall, zero, load(L.cn + j));
@@ -316,10 +326,18 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
     if (hot && k0 + kPrefetchSlots + kL <= out.end) {
       const char* ps = reinterpret_cast<const char*>(hot + k0 + kPrefetchSlots);
       for (std::size_t byte = 0; byte < kL * sizeof(HotSlot); byte += 64) __builtin_prefetch(ps + byte);
-      if (history) {
+      if (history && !(kRate && shear_state)) {
         const char* ph = reinterpret_cast<const char*>(history + k0 + kPrefetchSlots);
         for (std::size_t byte = 0; byte < kL * sizeof(ContactHistory); byte += 64)
           __builtin_prefetch(ph + byte, 1);
+      }
+      if (kRate && shear_state) {  // the rate form's shear displacements in, and their rates out
+        const char* pu = reinterpret_cast<const char*>(shear_state + k0 + kPrefetchSlots);
+        const char* pr = reinterpret_cast<const char*>(shear_rate + k0 + kPrefetchSlots);
+        for (std::size_t byte = 0; byte < kL * sizeof(double); byte += 64) {
+          __builtin_prefetch(pu + byte);
+          __builtin_prefetch(pr + byte, 1);
+        }
       }
       for (std::size_t j = 0; j < kL; j += 2) {
         const HotSlot& ahead = hot[k0 + kPrefetchSlots + j];
@@ -345,12 +363,14 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       L.history[j] = history ? history + k : &kNoHistory;
       if constexpr (kRate) L.u_state[j] = shear_state ? shear_state[k] : L.history[j]->shear_displacement_m;
     }
-    run_law<kRate>(L, c);
+    if (c.has_dashpot_velocity)
+      run_law<kRate, true>(L, c);
+    else
+      run_law<kRate, false>(L, c);
     // Scatter, in slot order.
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = k0 + j;
       const bool wall = L.is_wall[j] != 0.0;
-      const bool had = L.had[j] != 0.0;
       const double ov = L.overlap[j];
       // Out of contact: apart, or just ended (a contact that carried a force owes the first half of its
       // trapezoid). disc_slots() also skips pairs beyond reach * (1 + 5e-10) before the square root as
@@ -375,7 +395,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
           }
         } else {
           new_history[k] = ContactHistory{};
-          if (had) {
+          if (L.had[j] != 0.0) {
             damping_j -= L.damp_end[j];
             slip_j -= L.slip_end[j];
           }
