@@ -655,17 +655,29 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       out.shear_force = ctx.shear_force;
       out.phase = ctx.phase;
       out.new_history = new_history;
+      // Streamed as the serial pass: the bodies above the gathered ones are finished behind the slots,
+      // while in cache (the same argument: no later slot of t touches a body below its A, and no other
+      // thread's slot touches a body that is not gathered); the gathered ones after the barrier.
       const std::size_t slot_end = part.slot_bound[t + 1];
+      const std::size_t gathered_end = part.streamed_from[t];
+      std::size_t finished = gathered_end;  // bodies [gathered_end, finished) are done
       for (std::size_t k0 = part.slot_bound[t]; k0 < slot_end; k0 = out.end) {
         out.begin = k0;
         out.end = std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots);
         zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
         evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
+        const std::size_t ready = out.end < slot_end ? list.slots[out.end].key.body_a : body_end;
+        if (ready >= finished + kBodyChunk) {
+          zero_to(ready);  // bodies no slot touches yet
+          finish_bodies(scene, state, request, f, finished, ready, t, body_parts[t]);
+          finished = ready;
+        }
       }
       zero_to(body_end);
+      finish_bodies(scene, state, request, f, finished, body_end, t, body_parts[t]);
 #pragma omp barrier
       gather_boundary_bodies(part, t, f);
-      finish_bodies(scene, state, request, f, body_begin, body_end, t, body_parts[t]);
+      finish_bodies(scene, state, request, f, body_begin, gathered_end, t, body_parts[t]);
     }
     for (std::size_t t = 0; t < tn; ++t) merge_into(total, slot_parts[t]);
     for (std::size_t t = 0; t < tn; ++t) total.external_power_w += body_parts[t].external_power_w;

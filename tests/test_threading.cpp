@@ -33,15 +33,13 @@ struct Outcome {
   LedgerRow row;
 };
 
-testing::SceneBuilder settling_scene() {
+testing::SceneBuilder settling_scene(int columns = 20, int rows = 15, double pitch = 2.02) {
   testing::SceneBuilder b;
   b.scene.material.normal_stiffness_n_m = 1e8;
   b.scene.material.shear_stiffness_n_m = 5e7;
   b.scene.material.normal_damping_ratio = 0.3;
   b.scene.material.shear_damping_ratio = 0.1;  // both dashpots, so every term of the law is exercised
   b.scene.material.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
-  const int columns = 20, rows = 15;
-  const double pitch = 2.02;
   b.scene.domain = {0.0, (columns + 0.5) * pitch, 0.0, rows * pitch + 2.0};
   std::mt19937_64 rng(7);
   for (int row = 0; row < rows; ++row)
@@ -251,6 +249,43 @@ TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
           << "threads " << threads << ", body " << k / 3 << ", component " << k % 3;
   }
   omp_set_num_threads(omp_get_num_procs());
+}
+
+// The threaded pass finishes each thread's bodies behind its slots, as the serial pass does, except the
+// gathered ones (a slot of an earlier thread touches them), which wait for the barrier. The body pass
+// of central difference writes the next dashpot velocity into the array the slots read, so a body
+// finished too early would change what a slot still to come reads, and a gathered body finished
+// before its forces are gathered would move under part of its force: either changes the state. A bed
+// wide enough that each of the two threads finishes several chunks of 1024 bodies inside its slot
+// loop, at the extrapolated dashpot velocity (the default), must give the serial run's bits.
+TEST(Threading, BodiesFinishedBehindTheThreadsSlotsGiveTheSerialBits) {
+  // Pitch 1.8: about one neighbour pair in twelve starts pressed together (radii up to 1 m).
+  testing::SceneBuilder b = settling_scene(100, 60, 1.8);
+  const Scene& scene = b.finalize();
+  ASSERT_GT(scene.bodies.size(), 4u * 1024u);
+  // The critical step of the small scene of the same material and radii (a 3 x 3 eigenproblem per body
+  // would take seconds here).
+  testing::SceneBuilder small = settling_scene();
+  const double dt = 0.1 * critical_time_step(small.finalize()).dt_s;
+  const auto run_with = [&](int threads) {
+    ForcePassOptions o;
+    o.threaded = threads > 1;
+    o.min_parallel_slots = 0;
+    set_force_pass_options(o);
+    omp_set_num_threads(threads);
+    auto stepper = testing::central_difference(scene, b.state(), dt);
+    stepper->advance_to(200);
+    Outcome out{stepper->synchronized_state(), stepper->row()};
+    set_force_pass_options(ForcePassOptions{});
+    return out;
+  };
+  const Outcome serial = run_with(1);
+  const Outcome threaded = run_with(2);
+  omp_set_num_threads(omp_get_num_procs());
+  EXPECT_GT(serial.row.contacts, 500u);  // collisions under way
+  ASSERT_EQ(serial.state.data.size(), threaded.state.data.size());
+  for (std::size_t k = 0; k < serial.state.data.size(); ++k)
+    ASSERT_EQ(threaded.state.data[k], serial.state.data[k]) << "body " << k / 6 << ", value " << k;
 }
 
 }  // namespace
