@@ -655,12 +655,31 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       out.shear_force = ctx.shear_force;
       out.phase = ctx.phase;
       out.new_history = new_history;
-      // Streamed as the serial pass: the bodies above the gathered ones are finished behind the slots,
-      // while in cache (the same argument: no later slot of t touches a body below its A, and no other
-      // thread's slot touches a body that is not gathered); the gathered ones after the barrier.
+      // Streamed as the serial pass: every body but the gathered ones is finished behind the slots, while
+      // in cache (the same argument: no later slot of t touches a body below its A, and no other thread's
+      // slot touches a body that is not gathered); the gathered ones, one by one, after the barrier. They
+      // are few (66 to 76 in the benchmark's beds) but spread over thousands of bodies, so finishing all
+      // bodies above the last of them only after the barrier left one thread waiting for the other.
+      const std::uint32_t* gathered = part.gathered_body.data();
+      const std::uint32_t* const gathered_begin =
+          std::lower_bound(gathered, gathered + part.gathered_body.size(), body_begin);
+      const std::uint32_t* const gathered_end =
+          std::lower_bound(gathered_begin, gathered + part.gathered_body.size(), body_end);
+      const std::uint32_t* next_gathered = gathered_begin;
+      const auto finish_ungathered = [&](std::size_t from, std::size_t to) {  // [from, to), in runs
+        while (from < to) {
+          const std::size_t run_end =
+              next_gathered != gathered_end ? std::min<std::size_t>(*next_gathered, to) : to;
+          if (run_end > from) finish_bodies(scene, state, request, f, from, run_end, t, body_parts[t]);
+          from = run_end;
+          if (next_gathered != gathered_end && *next_gathered == from) {
+            ++from;  // gathered: after the barrier
+            ++next_gathered;
+          }
+        }
+      };
       const std::size_t slot_end = part.slot_bound[t + 1];
-      const std::size_t gathered_end = part.streamed_from[t];
-      std::size_t finished = gathered_end;  // bodies [gathered_end, finished) are done
+      std::size_t finished = body_begin;  // the ungathered bodies of [body_begin, finished) are done
       for (std::size_t k0 = part.slot_bound[t]; k0 < slot_end; k0 = out.end) {
         out.begin = k0;
         out.end = std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots);
@@ -669,15 +688,16 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
         const std::size_t ready = out.end < slot_end ? list.slots[out.end].key.body_a : body_end;
         if (ready >= finished + kBodyChunk) {
           zero_to(ready);  // bodies no slot touches yet
-          finish_bodies(scene, state, request, f, finished, ready, t, body_parts[t]);
+          finish_ungathered(finished, ready);
           finished = ready;
         }
       }
       zero_to(body_end);
-      finish_bodies(scene, state, request, f, finished, body_end, t, body_parts[t]);
+      finish_ungathered(finished, body_end);
 #pragma omp barrier
       gather_boundary_bodies(part, t, f);
-      finish_bodies(scene, state, request, f, body_begin, gathered_end, t, body_parts[t]);
+      for (const std::uint32_t* g = gathered_begin; g != gathered_end; ++g)
+        finish_bodies(scene, state, request, f, *g, *g + 1, t, body_parts[t]);
     }
     for (std::size_t t = 0; t < tn; ++t) merge_into(total, slot_parts[t]);
     for (std::size_t t = 0; t < tn; ++t) total.external_power_w += body_parts[t].external_power_w;

@@ -67,12 +67,6 @@ void build_owner_partition(const ContactList& list, std::size_t n, std::size_t t
     if (!key.is_wall() && p.gathered[key.body_b])
       p.gathered_entry[fill[index(key.body_b)]++] = static_cast<std::uint32_t>(2 * pos + 1);
   }
-  p.streamed_from.assign(tn, 0);
-  for (std::size_t t = 0; t < tn; ++t) {
-    const auto hi = std::lower_bound(p.gathered_body.begin(), p.gathered_body.end(), p.body_bound[t + 1]);
-    const bool any = hi != p.gathered_body.begin() && *(hi - 1) >= p.body_bound[t];
-    p.streamed_from[t] = any ? *(hi - 1) + 1 : p.body_bound[t];
-  }
 }
 
 void gather_boundary_bodies(const OwnerPartition& p, std::size_t t, double* f) {

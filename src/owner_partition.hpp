@@ -77,9 +77,6 @@ struct OwnerPartition {
   std::vector<std::uint32_t> gathered_start;
   std::vector<std::uint32_t> gathered_entry;
   std::vector<std::uint32_t> fill_scratch;
-  // threads: the first body of thread t's range above all its gathered bodies. The bodies from there on
-  // get all their forces from t's own slots, so t may finish them behind its slots, before the barrier.
-  std::vector<std::size_t> streamed_from;
 
   bool valid_for(const ContactList& l, std::size_t n, std::size_t t) const {
     return list == &l && build == l.build_count && slots == l.slots.size() && bodies == n && threads == t;
