@@ -360,8 +360,10 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
       L.is_wall[j] = wall ? 1.0 : 0.0;
       L.cn[j] = slot.normal_damping_n_s_m;
       L.cs[j] = slot.shear_damping_n_s_m;
-      L.history[j] = history ? history + k : &kNoHistory;
-      if constexpr (kRate) L.u_state[j] = shear_state ? shear_state[k] : L.history[j]->shear_displacement_m;
+      if constexpr (kRate)  // the law reads no history in this form: only the shear displacement
+        L.u_state[j] = shear_state ? shear_state[k] : history ? history[k].shear_displacement_m : 0.0;
+      else
+        L.history[j] = history ? history + k : &kNoHistory;
     }
     if (c.has_dashpot_velocity)
       run_law<kRate, true>(L, c);
