@@ -409,6 +409,52 @@ struct ZeroAhead {
   }
 };
 
+// The disc pass over slots [slot_begin, slot_end), whose bodies A lie in [body_begin, body_end), and then
+// over those bodies. The slots run in segments of kStreamSlots (the blocks of body_reach), and the forces
+// are zeroed just ahead of each segment (body_reach is a prefix maximum, so that holds in any slot order).
+// When the list's pairs ascend, the pass is streamed: after each segment the bodies whose forces are final
+// are finished while their forces and velocities are still in cache, since slots are sorted by body A and
+// every pair has B > A, so no later slot touches a body below the next slot's A. The bodies of
+// [skip_begin, skip_end) (ascending) are left to the caller (the threaded pass's gathered bodies, which
+// slots of another range touch too). The hook sees the other bodies in consecutive runs in body order, and
+// every sum continues in slot or body order, so the bits are those of one pass over all slots followed by
+// one over all bodies. Measured effect: studies/bench/RESULTS.md, rounds 8, 10 and 11.
+void stream_disc_slots(const Scene& scene, const StateView& state, const ContactList& list,
+                       const ForceRequest& request, const double* radius_m, DiscPassOutput& out,
+                       ForceResult& r, std::size_t slot_begin, std::size_t slot_end, std::size_t body_begin,
+                       std::size_t body_end, const std::uint32_t* skip_begin, const std::uint32_t* skip_end,
+                       std::size_t part, Accumulator& slot_acc, Accumulator& body_acc) {
+  double* f = out.force;
+  ZeroAhead zero_to{f, body_begin, body_end};
+  const std::uint32_t* next_skip = skip_begin;
+  const auto finish = [&](std::size_t from, std::size_t to) {  // [from, to) but the skipped bodies
+    while (from < to) {
+      const std::size_t run_end = next_skip != skip_end ? std::min<std::size_t>(*next_skip, to) : to;
+      if (run_end > from) finish_bodies(scene, state, request, f, from, run_end, part, body_acc);
+      from = run_end;
+      if (next_skip != skip_end && *next_skip == from) {
+        ++from;
+        ++next_skip;
+      }
+    }
+  };
+  std::size_t finished = body_begin;  // the bodies of [body_begin, finished) are done
+  for (std::size_t k0 = slot_begin; k0 < slot_end; k0 = out.end) {
+    out.begin = k0;
+    out.end = std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots);
+    zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
+    evaluate_disc_slots(scene, state, list, request, radius_m, out, r, slot_acc);
+    const std::size_t ready = out.end < slot_end ? list.slots[out.end].key.body_a : body_end;
+    if (list.pairs_ascending && ready >= finished + kBodyChunk) {
+      zero_to(ready);  // bodies no slot touches yet
+      finish(finished, ready);
+      finished = ready;
+    }
+  }
+  zero_to(body_end);
+  finish(finished, body_end);
+}
+
 // Body -> slot table of a list build: each body's slots in ascending order, entry 2 slot + role.
 void build_gather_table(const ContactList& list, std::size_t n, ForceWorkspace& ws) {
   const std::size_t n_slots = list.slots.size();
@@ -587,38 +633,14 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     // The forces are zeroed just ahead of the slots that add into them (ContactList::body_reach), while
     // the adds and the body pass find them in cache: a separate zero fill reads and writes the whole
     // array once more from memory (studies/bench/RESULTS.md, round 10).
-    // (body_reach is written with the slots by every build and restore, like pairs_ascending.)
-    ZeroAhead zero_to{f, 0, n};
-    const bool streamed = list.pairs_ascending;
-    if (!streamed) zero_to(n);
     DiscPassOutput out;
     out.force = f;
     out.normal_force = ctx.normal_force;
     out.shear_force = ctx.shear_force;
     out.phase = ctx.phase;
     out.new_history = new_history;
-    // Streamed: the slots in segments, and after each segment the bodies whose forces are final, while
-    // their forces and velocities are still in cache. Slots are sorted by body A and every pair has
-    // B > A, so no slot after slot k touches a body below slot k's A. The hook sees the same consecutive
-    // chunks in body order and every sum continues in slot or body order, so the bits are those of one
-    // pass over all slots followed by one over all bodies. Measured effect: studies/bench/RESULTS.md,
-    // round 8.
-    const std::size_t segment = streamed ? kStreamSlots : std::max<std::size_t>(n_slots, 1);
-    std::size_t finished = 0;  // bodies [0, finished) are done
-    for (std::size_t k0 = 0; k0 < n_slots; k0 += segment) {
-      out.begin = k0;
-      out.end = std::min(n_slots, k0 + segment);
-      if (streamed) zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
-      evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, total);
-      const std::size_t ready = out.end < n_slots ? list.slots[out.end].key.body_a : n;
-      if (ready >= finished + kBodyChunk) {
-        zero_to(ready);  // bodies no slot touches yet
-        finish_bodies(scene, state, request, f, finished, ready, 0, total);
-        finished = ready;
-      }
-    }
-    zero_to(n);
-    finish_bodies(scene, state, request, f, finished, n, 0, total);
+    stream_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, 0, n_slots, 0, n,
+                      nullptr, nullptr, 0, total, total);
   } else if (!threaded) {
     if (place)
       place_range(scene, state, ws, 0, scene.primitives.size());
@@ -645,9 +667,12 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const std::size_t body_begin = part.body_bound[t], body_end = part.body_bound[t + 1];
-      // A thread adds only into the bodies it owns; they are zeroed just ahead of its slots, as in the
-      // serial pass (ContactList::body_reach; the gathered ones are overwritten by the gather).
-      ZeroAhead zero_to{f, body_begin, body_end};
+      // A thread adds only into the bodies it owns, streamed as the serial pass (stream_disc_slots; the
+      // owner partition keeps every body's slots in its owner's range unless it is gathered, so no other
+      // thread's slot touches the bodies it finishes, in any slot order). The gathered bodies, one by
+      // one, after the barrier: their forces are overwritten by the gather. They are few (66 to 76 in the
+      // benchmark's beds) but spread over thousands of bodies, so finishing all bodies above the last of
+      // them only after the barrier left one thread waiting for the other.
       DiscPassOutput out;
       out.force = f;
       out.boundary = &boundary;
@@ -655,45 +680,14 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
       out.shear_force = ctx.shear_force;
       out.phase = ctx.phase;
       out.new_history = new_history;
-      // Streamed as the serial pass: every body but the gathered ones is finished behind the slots, while
-      // in cache (the same argument: no later slot of t touches a body below its A, and no other thread's
-      // slot touches a body that is not gathered); the gathered ones, one by one, after the barrier. They
-      // are few (66 to 76 in the benchmark's beds) but spread over thousands of bodies, so finishing all
-      // bodies above the last of them only after the barrier left one thread waiting for the other.
       const std::uint32_t* gathered = part.gathered_body.data();
       const std::uint32_t* const gathered_begin =
           std::lower_bound(gathered, gathered + part.gathered_body.size(), body_begin);
       const std::uint32_t* const gathered_end =
           std::lower_bound(gathered_begin, gathered + part.gathered_body.size(), body_end);
-      const std::uint32_t* next_gathered = gathered_begin;
-      const auto finish_ungathered = [&](std::size_t from, std::size_t to) {  // [from, to), in runs
-        while (from < to) {
-          const std::size_t run_end =
-              next_gathered != gathered_end ? std::min<std::size_t>(*next_gathered, to) : to;
-          if (run_end > from) finish_bodies(scene, state, request, f, from, run_end, t, body_parts[t]);
-          from = run_end;
-          if (next_gathered != gathered_end && *next_gathered == from) {
-            ++from;  // gathered: after the barrier
-            ++next_gathered;
-          }
-        }
-      };
-      const std::size_t slot_end = part.slot_bound[t + 1];
-      std::size_t finished = body_begin;  // the ungathered bodies of [body_begin, finished) are done
-      for (std::size_t k0 = part.slot_bound[t]; k0 < slot_end; k0 = out.end) {
-        out.begin = k0;
-        out.end = std::min(slot_end, (k0 / kStreamSlots + 1) * kStreamSlots);
-        zero_to(list.body_reach[(out.end - 1) / kStreamSlots]);
-        evaluate_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, slot_parts[t]);
-        const std::size_t ready = out.end < slot_end ? list.slots[out.end].key.body_a : body_end;
-        if (ready >= finished + kBodyChunk) {
-          zero_to(ready);  // bodies no slot touches yet
-          finish_ungathered(finished, ready);
-          finished = ready;
-        }
-      }
-      zero_to(body_end);
-      finish_ungathered(finished, body_end);
+      stream_disc_slots(scene, state, list, request, ws.circle_radius_m.data(), out, r, part.slot_bound[t],
+                        part.slot_bound[t + 1], body_begin, body_end, gathered_begin, gathered_end, t,
+                        slot_parts[t], body_parts[t]);
 #pragma omp barrier
       gather_boundary_bodies(part, t, f);
       for (const std::uint32_t* g = gathered_begin; g != gathered_end; ++g)

@@ -192,7 +192,8 @@ TEST(Threading, DiscKernelRateFormEqualsGenericBits) {
 // in segments of kReachBlockSlots slots, not in a fill of their own. A long strip of about 3 segments'
 // worth of pressed discs, with every seventh disc lifted clear of all others (a body no slot touches, in
 // the middle of the numbering) and the last ones too: a result reused from a pass at another state, so
-// its array holds stale forces, must come out with the bits of a fresh generic pass, serial and threaded.
+// its array holds stale forces, must come out with the bits of a fresh generic pass, serial and threaded;
+// and serially also on the same slots with every pair's bodies swapped.
 TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
   testing::SceneBuilder b;
   b.scene.material.normal_stiffness_n_m = 1e8;
@@ -248,6 +249,27 @@ TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
       ASSERT_EQ(reused.generalized_force[k], reference.generalized_force[k])
           << "threads " << threads << ", body " << k / 3 << ", component " << k % 3;
   }
+  // The same slots with every pair's bodies swapped (B < A, no longer sorted by A): the serial pass then
+  // finishes the bodies only after all slots, but still zeroes ahead of them by body_reach, which must
+  // hold in any slot order.
+  std::vector<ContactSlot> swapped = list.slots;
+  for (ContactSlot& s : swapped)
+    if (!s.key.is_wall()) {
+      std::swap(s.key.body_a, s.key.body_b);
+      std::swap(s.primitive_a, s.primitive_b);
+    }
+  list.restore(swapped, list.skin_m, list.build_count, list.reference_position());
+  ASSERT_FALSE(list.pairs_ascending);
+  ForceWorkspace swapped_ws;
+  ForceResult swapped_reference;
+  evaluate(state, swapped_ws, swapped_reference, true, 1);
+  ForceWorkspace ws;
+  ForceResult reused;
+  evaluate(pressed, ws, reused, false, 1);
+  evaluate(state, ws, reused, false, 1);
+  for (std::size_t k = 0; k < swapped_reference.generalized_force.size(); ++k)
+    ASSERT_EQ(reused.generalized_force[k], swapped_reference.generalized_force[k])
+        << "swapped pairs, body " << k / 3 << ", component " << k % 3;
   omp_set_num_threads(omp_get_num_procs());
 }
 
