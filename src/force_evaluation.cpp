@@ -10,6 +10,7 @@
 
 #include "disc_force_lanes.hpp"
 #include "disc_force_pass.hpp"
+#include "skip_runs.hpp"
 
 namespace dem2d {
 
@@ -428,15 +429,9 @@ void stream_disc_slots(const Scene& scene, const StateView& state, const Contact
   ZeroAhead zero_to{f, body_begin, body_end};
   const std::uint32_t* next_skip = skip_begin;
   const auto finish = [&](std::size_t from, std::size_t to) {  // [from, to) but the skipped bodies
-    while (from < to) {
-      const std::size_t run_end = next_skip != skip_end ? std::min<std::size_t>(*next_skip, to) : to;
-      if (run_end > from) finish_bodies(scene, state, request, f, from, run_end, part, body_acc);
-      from = run_end;
-      if (next_skip != skip_end && *next_skip == from) {
-        ++from;
-        ++next_skip;
-      }
-    }
+    for_each_unskipped_run(from, to, next_skip, skip_end, [&](std::size_t b0, std::size_t b1) {
+      finish_bodies(scene, state, request, f, b0, b1, part, body_acc);
+    });
   };
   std::size_t finished = body_begin;  // the bodies of [body_begin, finished) are done
   for (std::size_t k0 = slot_begin; k0 < slot_end; k0 = out.end) {

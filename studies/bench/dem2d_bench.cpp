@@ -297,12 +297,34 @@ bool load_cached(const std::string& path, std::size_t n, Bed& bed) {
   return true;
 }
 
+// The threaded force pass on every core while in scope; the options and thread count are restored after.
+struct AllCores {
+  dem2d::ForcePassOptions saved = dem2d::force_pass_options();
+  int saved_threads = omp_get_max_threads();
+  AllCores() {
+    dem2d::ForcePassOptions o = saved;
+    o.threaded = true;
+    dem2d::set_force_pass_options(o);
+    omp_set_num_threads(omp_get_num_procs());
+  }
+  ~AllCores() {
+    dem2d::set_force_pass_options(saved);
+    omp_set_num_threads(saved_threads);
+  }
+  AllCores(const AllCores&) = delete;
+  AllCores& operator=(const AllCores&) = delete;
+};
+
 // Settles bed under gravity at dt_s: free_steps steps, then quench cycles (velocities zeroed and the
 // stepper restarted every 300 steps, which drains the sloshing energy), then rest; caches it in path
 // and reads it back.
 void settle_and_cache(Bed& bed, double dt_s, long free_steps, int cycles, const std::string& path,
                       const Options& o) {
   const std::size_t n = bed.state.body_count;
+  // On all cores whatever case ran before: the threaded pass gives the serial pass's bits (test_threading,
+  // test_gathered_bodies), so the bed depends on N and the tile alone, and only the time to settle it on
+  // the thread count.
+  const AllCores all_cores;
   dem2d::StepperChoice choice;
   choice.dt_s = dt_s;
   const auto start = std::chrono::steady_clock::now();
