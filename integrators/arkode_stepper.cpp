@@ -8,6 +8,7 @@
 #include <sundials/sundials_context.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,9 +91,8 @@ void copy_state(const double* from, std::size_t m, std::vector<double>& to) {
     std::copy(from, from + m, out);
     return;
   }
-  const auto len = static_cast<std::ptrdiff_t>(m);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < len; ++i) out[i] = from[i];
+  split_for(m, true, &arkode_book::thread_split(),
+            [=](std::size_t b, std::size_t e) { std::copy(from + b, from + e, out + b); });
 }
 bool same_state(const double* a, const double* b, std::size_t m) {
   if (!threaded_length(m)) return std::equal(a, a + m, b);
@@ -114,9 +114,13 @@ bool all_finite(const double* a, std::size_t m) {
     for (std::ptrdiff_t i = 0; i < len; ++i) finite &= std::isfinite(a[i]) ? 1 : 0;
     return finite != 0;
   }
-#pragma omp parallel for schedule(static) reduction(& : finite)
-  for (std::ptrdiff_t i = 0; i < len; ++i) finite &= std::isfinite(a[i]) ? 1 : 0;
-  return finite != 0;
+  std::atomic<int> all{1};  // & of the ranges: the same answer in any order
+  split_for(m, true, &arkode_book::thread_split(), [&](std::size_t b, std::size_t e) {
+    int range_finite = 1;
+    for (std::size_t i = b; i < e; ++i) range_finite &= std::isfinite(a[i]) ? 1 : 0;
+    all.fetch_and(range_finite, std::memory_order_relaxed);
+  });
+  return all.load() != 0;
 }
 }  // namespace
 
@@ -208,8 +212,9 @@ struct ArkodeStepper::Impl {
   int retakes = 0;
   LedgerRow row;
   double total0 = 0.0;
-  ArkodeCounters own;   // root stops, retakes, resizes, projections, force evaluations
-  ArkodeCounters base;  // ARKODE's own counts before a restart (its memory restarts from 0)
+  ArkodeCounters own;          // root stops, retakes, resizes, projections, force evaluations
+  long split_evaluations = 0;  // follow_owner_partition()
+  ArkodeCounters base;         // ARKODE's own counts before a restart (its memory restarts from 0)
 
   std::string callback_error;
   std::string arkode_message;
@@ -360,6 +365,25 @@ struct ArkodeStepper::Impl {
     res.external_power_w = power;
   }
 
+  // After a force evaluation: the vector operations split the state as the threaded disc pass split its
+  // bodies and slots (arkode_thread_split.hpp), or in equal ranges when it did not run.
+  void follow_owner_partition() {
+    ArkodeThreadSplit& split = arkode_book::thread_split();
+    const OwnerPartition& p = ws.owner;
+    if (p.threads < 2 || !p.valid_for(list, n, p.threads) || p.slots != k) {
+      split.length = 0;
+      return;
+    }
+    ++split_evaluations;
+    if (split.length == size() && split.body_bound == p.body_bound && split.slot_bound == p.slot_bound)
+      return;
+    split.length = size();
+    split.bodies = n;
+    split.slots = k;
+    split.body_bound = p.body_bound;
+    split.slot_bound = p.slot_bound;
+  }
+
   // One force evaluation at Y (6N + K + 3 values); remember: keep it as the cached evaluation. With d, the
   // bodies' derivative is written in the pass (*filled = true; not on a cache hit).
   const ForceResult& evaluate(double time, const double* Y, bool remember, Derivative* d = nullptr,
@@ -380,6 +404,7 @@ struct ArkodeStepper::Impl {
     if (d && !remember) req.shear_rate_out = d->D + 6 * n;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     finish_derivative(req);
+    follow_owner_partition();
     ++own.force_evaluations;
     cache_valid = remember;
     if (remember) {
@@ -405,6 +430,7 @@ struct ArkodeStepper::Impl {
     if (filled) *filled = d != nullptr;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     finish_derivative(req);
+    follow_owner_partition();
     ++own.force_evaluations;
     // The state before the projection, which process_step() checks and then projects: y itself by its
     // version when Y is y, else a copy.
@@ -1075,8 +1101,12 @@ std::string ArkodeStepper::statistics() const {
   if (s.fused_projection)
     o << ", projection in the end-state pass (missed " << s.fused_misses << " times), f_n from the end stage "
       << s.reused_end_derivatives << " times";
+  if (s.split_evaluations)
+    o << ", state split as the force pass after " << s.split_evaluations << " evaluations";
   return o.str();
 }
+
+long ArkodeStepper::split_evaluations() const { return impl_->split_evaluations; }
 
 std::unique_ptr<Stepper> make_arkode_stepper(const Scene& scene, const BodyStateArray& initial,
                                              const StepperChoice& choice) {

@@ -128,6 +128,9 @@ class ArkodeStepper : public Stepper {
 
   ArkodeCounters counters() const;
   const ContactList& contact_list() const;
+  // Force evaluations after which the vector operations split the state as the threaded disc pass
+  // split its bodies and slots (arkode_thread_split.hpp); 0 with one thread. Not checkpointed.
+  long split_evaluations() const;
 
   ArkodeCheckpoint checkpoint() const;
   // Continues from a checkpoint of the same scene and options; throws std::invalid_argument if it

@@ -48,6 +48,7 @@ struct Book {
   int m = 0;
   double c[kMaxTerms];
   const double* x[kMaxTerms];
+  ArkodeThreadSplit split;
 };
 namespace {
 
@@ -97,8 +98,9 @@ void unstamp(N_Vector v) {
 void copy_values(const double* from, double* to, sunindextype n) {
   ++bk().real_copies;
   forget_combination_of(to);
-  parallel_for(n, loop_threaded(static_cast<std::size_t>(n), kMinParallelElements),
-               [=](sunindextype i) { to[i] = from[i]; });
+  const auto length = static_cast<std::size_t>(n);
+  split_for(length, loop_threaded(length, kMinParallelElements), &bk().split,
+            [=](std::size_t b, std::size_t e) { std::copy(from + b, from + e, to + b); });
 }
 
 // v's array is about to change (be overwritten, modified, replaced or freed): its booked copies get
@@ -259,5 +261,7 @@ Owner::~Owner() = default;
 
 Scope::Scope(Owner& owner) : previous_(current) { current = owner.book_.get(); }
 Scope::~Scope() { current = previous_; }
+
+ArkodeThreadSplit& thread_split() { return bk().split; }
 
 }  // namespace dem2d::arkode_book

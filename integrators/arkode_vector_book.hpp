@@ -32,6 +32,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "arkode_thread_split.hpp"
+
 struct _generic_N_Vector;
 typedef struct _generic_N_Vector* N_Vector;  // as sundials_nvector.h declares it
 
@@ -61,6 +63,10 @@ class Scope {
  private:
   Book* previous_;
 };
+
+// The current book's thread split of the state (arkode_thread_split.hpp), which its adapter keeps up to
+// date; empty (length 0) for a thread's own book.
+ArkodeThreadSplit& thread_split();
 
 // The array that holds v's content: v's own, or that of the vector v is a booked copy of.
 const double* read(N_Vector v);

@@ -13,7 +13,6 @@
 
 #include "arkode_vector_book.hpp"
 #include "force_evaluation.hpp"
-#include "parallel_for.hpp"
 
 namespace dem2d {
 
@@ -32,6 +31,14 @@ inline realtype* out(N_Vector z, bool z_is_input) {
 inline bool threaded(sunindextype n) {
   return loop_threaded(static_cast<std::size_t>(n), kMinParallelElements);
 }
+// body(i) for each i of [0, n), in the threads of the current adapter's split when threaded(n).
+template <typename Body>
+inline void for_elements(sunindextype n, Body&& body) {
+  split_for(static_cast<std::size_t>(n), threaded(n), &arkode_book::thread_split(),
+            [&](std::size_t b, std::size_t e) {
+              for (auto i = static_cast<sunindextype>(b); i < static_cast<sunindextype>(e); ++i) body(i);
+            });
+}
 
 // z = a x + b y. NVECTOR_SERIAL forms a (x + y) when a == b and a (x - y) when a == -b (unless a or b
 // is +-1, where every form it uses rounds as a x + b y); the same forms are used here, so the rounding
@@ -42,13 +49,12 @@ void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
   const realtype* xd = in(x);
   const realtype* yd = in(y);
   const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
-  const bool par = threaded(n);
   if (!unit && a == b) {
-    parallel_for(n, par, [=](sunindextype i) { zd[i] = a * (xd[i] + yd[i]); });
+    for_elements(n, [=](sunindextype i) { zd[i] = a * (xd[i] + yd[i]); });
   } else if (!unit && a == -b) {
-    parallel_for(n, par, [=](sunindextype i) { zd[i] = a * (xd[i] - yd[i]); });
+    for_elements(n, [=](sunindextype i) { zd[i] = a * (xd[i] - yd[i]); });
   } else {
-    parallel_for(n, par, [=](sunindextype i) { zd[i] = a * xd[i] + b * yd[i]; });
+    for_elements(n, [=](sunindextype i) { zd[i] = a * xd[i] + b * yd[i]; });
   }
 }
 
@@ -83,7 +89,7 @@ void scale(realtype c, N_Vector x, N_Vector z) {
   const sunindextype n = length(z);
   realtype* zd = out(z, z == x);
   const realtype* xd = in(x);
-  parallel_for(n, threaded(n), [=](sunindextype i) { zd[i] = c * xd[i]; });
+  for_elements(n, [=](sunindextype i) { zd[i] = c * xd[i]; });
 }
 
 void absolute(N_Vector x, N_Vector z) {
@@ -290,11 +296,14 @@ int linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   realtype* zd = out(z, in_place);
   resolve();  // a term that was a booked copy of z holds its content in its own array now
   constexpr sunindextype kBlock = 512;
-  parallel_for((n + kBlock - 1) / kBlock, threaded(n), [&](sunindextype block) {
-    const sunindextype begin = block * kBlock;
-    const sunindextype end = std::min(n, begin + kBlock);
-    combine_block(zd + begin, end - begin, m, kept_c, kept_x, begin);
-  });
+  split_for(static_cast<std::size_t>(n), threaded(n), &arkode_book::thread_split(),
+            [&](std::size_t b, std::size_t e) {
+              for (auto begin = static_cast<sunindextype>(b); begin < static_cast<sunindextype>(e);
+                   begin += kBlock) {
+                const sunindextype end = std::min(static_cast<sunindextype>(e), begin + kBlock);
+                combine_block(zd + begin, end - begin, m, kept_c, kept_x, begin);
+              }
+            });
   if (!in_place) arkode_book::remember_combination(zd, n, m, kept_c, kept_x);
   return 0;
 }
@@ -307,7 +316,7 @@ int scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z)
     const realtype* xd = in(x);
     const realtype* yd = in(Y[j]);
     const realtype aj = a[j];
-    parallel_for(n, threaded(n), [=](sunindextype i) { zd[i] = aj * xd[i] + yd[i]; });
+    for_elements(n, [=](sunindextype i) { zd[i] = aj * xd[i] + yd[i]; });
   }
   return 0;
 }

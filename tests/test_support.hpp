@@ -69,6 +69,30 @@ struct SceneBuilder {
   }
 };
 
+// columns x rows discs (radii uniform in [0.5, 1] m, density 2650 kg/m^3) on a triangular lattice of the
+// given pitch (m), with random velocities (components uniform in [-3, 3] m/s), in a box under the
+// scene's default gravity: kn = 1e8 N/m, ks = 5e7 N/m, friction 0.5, normal damping ratio 0.3, shear
+// 0.1 (the threading tests' scene).
+inline SceneBuilder settling_scene(int columns = 20, int rows = 15, double pitch = 2.02) {
+  SceneBuilder b;
+  b.scene.material.normal_stiffness_n_m = 1e8;
+  b.scene.material.shear_stiffness_n_m = 5e7;
+  b.scene.material.normal_damping_ratio = 0.3;
+  b.scene.material.shear_damping_ratio = 0.1;  // both dashpots, so every term of the law is exercised
+  b.scene.material.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
+  b.scene.domain = {0.0, (columns + 0.5) * pitch, 0.0, rows * pitch + 2.0};
+  std::mt19937_64 rng(7);
+  for (int row = 0; row < rows; ++row)
+    for (int col = 0; col < columns; ++col) {
+      auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+      const double r = 0.5 + 0.5 * uniform();
+      const Vec2 v{6.0 * uniform() - 3.0, 6.0 * uniform() - 3.0};
+      b.disc({(col + 0.5 + (row % 2 ? 0.5 : 0.0)) * pitch, 0.5 * pitch + row * pitch * std::sqrt(3.0) / 2.0},
+             r, v);
+    }
+  return b;
+}
+
 // count polydisperse discs (radii 10-20 mm) on a loose grid from the box's lower left corner, with
 // small random velocities (seeded), for settling and gas scenes.
 inline void add_gas(SceneBuilder& sb, int count, std::uint64_t seed) {

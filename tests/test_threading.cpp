@@ -33,28 +33,8 @@ struct Outcome {
   LedgerRow row;
 };
 
-testing::SceneBuilder settling_scene(int columns = 20, int rows = 15, double pitch = 2.02) {
-  testing::SceneBuilder b;
-  b.scene.material.normal_stiffness_n_m = 1e8;
-  b.scene.material.shear_stiffness_n_m = 5e7;
-  b.scene.material.normal_damping_ratio = 0.3;
-  b.scene.material.shear_damping_ratio = 0.1;  // both dashpots, so every term of the law is exercised
-  b.scene.material.friction_angle_deg = std::atan(0.5) * 180.0 / M_PI;
-  b.scene.domain = {0.0, (columns + 0.5) * pitch, 0.0, rows * pitch + 2.0};
-  std::mt19937_64 rng(7);
-  for (int row = 0; row < rows; ++row)
-    for (int col = 0; col < columns; ++col) {
-      auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-      const double r = 0.5 + 0.5 * uniform();
-      const Vec2 v{6.0 * uniform() - 3.0, 6.0 * uniform() - 3.0};
-      b.disc({(col + 0.5 + (row % 2 ? 0.5 : 0.0)) * pitch, 0.5 * pitch + row * pitch * std::sqrt(3.0) / 2.0},
-             r, v);
-    }
-  return b;
-}
-
 Outcome run(int threads, bool threaded, ForcePassOptions options = {}) {
-  testing::SceneBuilder b = settling_scene();
+  testing::SceneBuilder b = testing::settling_scene();
   const Scene& scene = b.finalize();
   options.threaded = threaded;
   options.min_parallel_slots = 0;
@@ -141,7 +121,7 @@ TEST(Threading, PlainDiscPathEqualsGenericBits) {
 // pass, with shear displacements drawn so that both sticking and sliding contacts occur; every output
 // must be the same bits.
 TEST(Threading, DiscKernelRateFormEqualsGenericBits) {
-  testing::SceneBuilder b = settling_scene();
+  testing::SceneBuilder b = testing::settling_scene();
   const Scene& scene = b.finalize();
   BodyStateArray state = b.state();
   for (std::size_t i = 0; i < 2 * state.body_count; ++i)  // press together: x and y by 0.8
@@ -282,12 +262,12 @@ TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
 // loop, at the extrapolated dashpot velocity (the default), must give the serial run's bits.
 TEST(Threading, BodiesFinishedBehindTheThreadsSlotsGiveTheSerialBits) {
   // Pitch 1.8: about one neighbour pair in twelve starts pressed together (radii up to 1 m).
-  testing::SceneBuilder b = settling_scene(100, 60, 1.8);
+  testing::SceneBuilder b = testing::settling_scene(100, 60, 1.8);
   const Scene& scene = b.finalize();
   ASSERT_GT(scene.bodies.size(), 4u * 1024u);
   // The critical step of the small scene of the same material and radii (a 3 x 3 eigenproblem per body
   // would take seconds here).
-  testing::SceneBuilder small = settling_scene();
+  testing::SceneBuilder small = testing::settling_scene();
   const double dt = 0.1 * critical_time_step(small.finalize()).dt_s;
   const auto run_with = [&](int threads) {
     ForcePassOptions o;
