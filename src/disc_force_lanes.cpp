@@ -21,8 +21,10 @@ namespace dem2d {
 namespace {
 
 constexpr std::size_t kL = kDiscLanes;
-// How far ahead the gather prefetches slots, history and bodies B.
+// How far ahead the gather prefetches slots and history, and how far bodies B: the bodies' indices are
+// read from slots prefetched in an earlier block, so that reading them does not wait for memory.
 constexpr std::size_t kPrefetchSlots = 256;
+constexpr std::size_t kPrefetchBodySlots = 128;
 const ContactHistory kNoHistory{};
 
 // One block: what the gather writes (indices and per-slot coefficients), what the law pass writes.
@@ -340,7 +342,7 @@ void lanes_pass(const Scene& scene, const StateView& state, const ContactList& l
         }
       }
       for (std::size_t j = 0; j < kL; j += 2) {
-        const HotSlot& ahead = hot[k0 + kPrefetchSlots + j];
+        const HotSlot& ahead = hot[k0 + kPrefetchBodySlots + j];
         const std::uint32_t b = (ahead.b_or_wall & kHotWall) != 0 ? ahead.a : ahead.b_or_wall;
         __builtin_prefetch(c.x + 3 * b);
         __builtin_prefetch(c.v + 3 * b);
