@@ -229,10 +229,7 @@ TEST(ArkodeProjection, InPassProjectionEqualsSeparateProjectionBits) {
   auto run = [&](bool in_pass, int threads) {
     ForcePassOptions o;
     o.disc_lanes = in_pass;  // the projection in the pass needs the lanes; without them: a separate one
-    o.threaded = threads > 1;
-    o.min_parallel_slots = 0;
-    set_force_pass_options(o);
-    omp_set_num_threads(threads);
+    testing::use_threads(threads, o);
     ArkodeStepper rk(scene, sb.state(), arkode_choice("classic-rk4", dt));
     rk.advance_to(steps);
     set_force_pass_options(ForcePassOptions{});

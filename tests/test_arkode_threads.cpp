@@ -34,10 +34,7 @@ TEST(ArkodeThreads, VectorOperationsSplitAsTheForcePassGiveTheSerialBits) {
   choice.table = "classic-rk4";
   choice.dt_s = dt;
   const auto run = [&](int threads) {
-    ForcePassOptions o;
-    o.threaded = threads > 1;
-    set_force_pass_options(o);
-    omp_set_num_threads(threads);
+    testing::use_threads(threads);
     ArkodeStepper rk(scene, b.state(), choice);
     rk.advance_to(150);
     set_force_pass_options(ForcePassOptions{});

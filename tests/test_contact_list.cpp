@@ -212,11 +212,7 @@ TEST(ContactList, TravelBoundSkipsOnlyTestsThatCouldNotFire) {
     std::uint64_t builds, tested;
   };
   const auto run = [&](bool bound, int threads) {
-    ForcePassOptions o;
-    o.threaded = threads > 1;
-    o.min_parallel_slots = 0;
-    set_force_pass_options(o);
-    omp_set_num_threads(threads);
+    testing::use_threads(threads);
     CentralDifferenceSettings settings;
     settings.dt_s = dt;
     settings.travel_bound = bound;

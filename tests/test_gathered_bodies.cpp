@@ -121,11 +121,7 @@ TEST(GatheredBodies, EachIsFinishedOnceWithItsGatheredForces) {
 
     std::vector<ContactHistory> history(list.slots.size());
     const auto evaluate = [&](int threads, FinishLog& log) {
-      ForcePassOptions o;
-      o.threaded = threads > 1;
-      o.min_parallel_slots = 0;
-      set_force_pass_options(o);
-      omp_set_num_threads(threads);
+      testing::use_threads(threads);
       ForceRequest req;
       req.form = ShearForm::increment;
       req.dt_s = 1e-5;

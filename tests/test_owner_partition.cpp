@@ -74,11 +74,8 @@ class OwnerPartitionTest : public ::testing::Test {
   }
   Evaluation evaluate(int threads, bool lanes, bool in_place) {
     ForcePassOptions o;
-    o.threaded = threads > 1;
-    o.min_parallel_slots = 0;
     o.disc_lanes = lanes;
-    set_force_pass_options(o);
-    omp_set_num_threads(threads);
+    testing::use_threads(threads, o);
     std::vector<ContactHistory> history = committed;
     ForceRequest req;
     req.form = ShearForm::increment;

@@ -1,12 +1,15 @@
 // Small scene builders shared by the physics tests.
 #pragma once
 
+#include <omp.h>
+
 #include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
 
 #include "central_difference.hpp"
+#include "force_evaluation.hpp"
 #include "scene.hpp"
 #include "state_layout.hpp"
 
@@ -68,6 +71,15 @@ struct SceneBuilder {
     return scene;
   }
 };
+
+// The force pass on threads OpenMP threads with o's other options: the threaded pass from the first slot
+// when threads > 1, the serial one otherwise (the threading tests' setting).
+inline void use_threads(int threads, ForcePassOptions o = {}) {
+  o.threaded = threads > 1;
+  o.min_parallel_slots = 0;
+  set_force_pass_options(o);
+  omp_set_num_threads(threads);
+}
 
 // columns x rows discs (radii uniform in [0.5, 1] m, density 2650 kg/m^3) on a triangular lattice of the
 // given pitch (m), with random velocities (components uniform in [-3, 3] m/s), in a box under the

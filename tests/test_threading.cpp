@@ -208,10 +208,7 @@ TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
                             int threads) {
     ForcePassOptions o;
     o.disc_kernel = !generic;
-    o.threaded = threads > 1;
-    o.min_parallel_slots = 0;
-    set_force_pass_options(o);
-    omp_set_num_threads(threads);
+    testing::use_threads(threads, o);
     evaluate_forces(scene, at.view(), list, req, ws, r);
     set_force_pass_options(ForcePassOptions{});
   };
@@ -270,11 +267,7 @@ TEST(Threading, BodiesFinishedBehindTheThreadsSlotsGiveTheSerialBits) {
   testing::SceneBuilder small = testing::settling_scene();
   const double dt = 0.1 * critical_time_step(small.finalize()).dt_s;
   const auto run_with = [&](int threads) {
-    ForcePassOptions o;
-    o.threaded = threads > 1;
-    o.min_parallel_slots = 0;
-    set_force_pass_options(o);
-    omp_set_num_threads(threads);
+    testing::use_threads(threads);
     auto stepper = testing::central_difference(scene, b.state(), dt);
     stepper->advance_to(200);
     Outcome out{stepper->synchronized_state(), stepper->row()};
