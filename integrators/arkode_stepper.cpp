@@ -379,7 +379,6 @@ struct ArkodeStepper::Impl {
       return;
     split.length = size();
     split.bodies = n;
-    split.slots = k;
     split.body_bound = p.body_bound;
     split.slot_bound = p.slot_bound;
   }

@@ -24,7 +24,6 @@ struct ArkodeThreadSplit {
   std::vector<std::size_t> body_bound;  // threads + 1
   std::vector<std::size_t> slot_bound;  // threads + 1
   std::size_t bodies = 0;
-  std::size_t slots = 0;
   std::size_t threads() const { return body_bound.empty() ? 0 : body_bound.size() - 1; }
 };
 
