@@ -378,7 +378,6 @@ struct ArkodeStepper::Impl {
     if (split.length == size() && split.body_bound == p.body_bound && split.slot_bound == p.slot_bound)
       return;
     split.length = size();
-    split.bodies = n;
     split.body_bound = p.body_bound;
     split.slot_bound = p.slot_bound;
   }

@@ -21,9 +21,8 @@ namespace dem2d {
 
 struct ArkodeThreadSplit {
   std::size_t length = 0;               // state length it was made for (0: none)
-  std::vector<std::size_t> body_bound;  // threads + 1
+  std::vector<std::size_t> body_bound;  // threads + 1; the last is N
   std::vector<std::size_t> slot_bound;  // threads + 1
-  std::size_t bodies = 0;
   std::size_t threads() const { return body_bound.empty() ? 0 : body_bound.size() - 1; }
 };
 
@@ -38,7 +37,7 @@ void split_for(std::size_t n, bool threaded, const ArkodeThreadSplit* split, Ran
   }
   const int threads = omp_get_max_threads();
   if (split && split->length == n && static_cast<int>(split->threads()) == threads) {
-    const std::size_t nb = split->bodies;
+    const std::size_t nb = split->body_bound.back();
 #pragma omp parallel num_threads(threads)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());

@@ -74,16 +74,8 @@ struct FinishLog {
 };
 
 TEST(GatheredBodies, EachIsFinishedOnceWithItsGatheredForces) {
-  testing::SceneBuilder b;
-  b.scene.material.normal_stiffness_n_m = 1e8;
-  b.scene.material.shear_stiffness_n_m = 5e7;
-  b.scene.material.normal_damping_ratio = 0.3;
-  b.scene.material.friction_angle_deg = 20.0;
   const std::uint32_t n = 6000, half = n / 2;
-  const double pitch = 1.95;
-  b.scene.domain = {-2.0, n * pitch + 2.0, 0.0, 50.0};
-  for (std::uint32_t i = 0; i < n; ++i)
-    b.disc({i * pitch / 2.0, (i % 2 == 0) ? 1.0 : 1.0 + pitch * std::sqrt(3.0) / 2.0}, 1.0);
+  testing::SceneBuilder b = testing::pressed_strip(static_cast<int>(n), 1.95);
   const Scene& scene = b.finalize();
   const BodyStateArray state = b.state();
   ContactList list;

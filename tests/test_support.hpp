@@ -105,6 +105,24 @@ inline SceneBuilder settling_scene(int columns = 20, int rows = 15, double pitch
   return b;
 }
 
+// n discs of radius 1 m in a strip of two rows, disc i at x = i pitch / 2 (m), in the lower row when i is
+// even: neighbours along the strip are pitch apart, 2 - pitch m pressed together. kn = 1e8 N/m, ks =
+// 5e7 N/m, normal damping ratio 0.3, friction 20 degrees. A disc with lifted(i) true sits 30 to 42 m up,
+// clear of all others.
+inline SceneBuilder pressed_strip(int n, double pitch, bool (*lifted)(int, int) = nullptr) {
+  SceneBuilder b;
+  b.scene.material.normal_stiffness_n_m = 1e8;
+  b.scene.material.shear_stiffness_n_m = 5e7;
+  b.scene.material.normal_damping_ratio = 0.3;
+  b.scene.material.friction_angle_deg = 20.0;
+  b.scene.domain = {-2.0, n * pitch + 2.0, 0.0, 50.0};
+  for (int i = 0; i < n; ++i) {
+    const double row_y = (i % 2 == 0) ? 1.0 : 1.0 + pitch * std::sqrt(3.0) / 2.0;
+    b.disc({i * pitch / 2.0, lifted && lifted(i, n) ? 30.0 + (i % 5) * 3.0 : row_y}, 1.0);
+  }
+  return b;
+}
+
 // count polydisperse discs (radii 10-20 mm) on a loose grid from the box's lower left corner, with
 // small random velocities (seeded), for settling and gas scenes.
 inline void add_gas(SceneBuilder& sb, int count, std::uint64_t seed) {

@@ -175,20 +175,10 @@ TEST(Threading, DiscKernelRateFormEqualsGenericBits) {
 // its array holds stale forces, must come out with the bits of a fresh generic pass, serial and threaded;
 // and serially also on the same slots with every pair's bodies swapped.
 TEST(Threading, ForcesZeroedAheadOfTheSlotsLeaveNothingStale) {
-  testing::SceneBuilder b;
-  b.scene.material.normal_stiffness_n_m = 1e8;
-  b.scene.material.shear_stiffness_n_m = 5e7;
-  b.scene.material.normal_damping_ratio = 0.3;
-  b.scene.material.friction_angle_deg = 20.0;
+  // Radius 1, pitch 1.95: neighbours overlap by 0.05 m.
+  testing::SceneBuilder b =
+      testing::pressed_strip(6000, 1.95, [](int i, int n) { return i % 7 == 3 || i >= n - 5; });
   b.scene.gravity_m_s2 = {0.0, -9.81};  // a lifted disc's force is its weight: stale, it would be twice that
-  const int n = 6000;
-  const double pitch = 1.95;  // radius 1: neighbours overlap by 0.05 m
-  b.scene.domain = {-2.0, n * pitch + 2.0, 0.0, 50.0};
-  for (int i = 0; i < n; ++i) {
-    const bool lifted = i % 7 == 3 || i >= n - 5;
-    const double row_y = (i % 2 == 0) ? 1.0 : 1.0 + pitch * std::sqrt(3.0) / 2.0;
-    b.disc({i * pitch / 2.0, lifted ? 30.0 + (i % 5) * 3.0 : row_y}, 1.0);
-  }
   const Scene& scene = b.finalize();
   const BodyStateArray state = b.state();
   BodyStateArray pressed = state;
