@@ -6,8 +6,9 @@
 //  - Continuity. While the cores are apart every manifold point is a point-to-line or point-to-point
 //    distance of the cores (overlap 1-Lipschitz in the motion of the vertices, times at most
 //    1 / cos(angle) for a clipped point sliding along an inclined incident edge), its push (direction and
-//    scale of its force) turns by at most h / d for a core distance d and by the clipped push's ramp,
-//    (3/2) h tan(angle) / L0, and its weight moves by at most (3/4) dL / L0 (convex_manifold.hpp). So the
+//    scale of its force) turns by at most h / d for a core distance d (a clipped point's push steps from
+//    n to m where an end of its incident edge crosses a slab plane: one of the jumps counted below), and
+//    its weight moves by at most (3/4) dL / L0 (convex_manifold.hpp). So the
 //    manifold's force per unit stiffness, F = sum over points in contact of w push delta, moves by at most
 //    K h per step, h the largest displacement of a vertex: with overlaps below 1 mm, d >= 0.1 mm,
 //    L0 = 1 mm, incident edges within 70 degrees of the face, K < 25; K = 50 is held. A jump (a point
@@ -36,6 +37,11 @@
 //    sees the reference face switch between the two (the deepest overlap continuous, convex_manifold.hpp
 //    step 5). Both paths hold |E_s(end) - E_s(start) + W| to 1e-4 of E_s (W by the trapezoid over 1 um
 //    steps, whose own error is ~1e-8 of it).
+//  - A potential's gradient. Frictionless, the manifold's forces are those of the stored energy
+//    E_s(q) = sum over points of w kn delta^2 / 2 (weights and sharing included): the pass's generalized
+//    force on B is -dE_s/dq_B for its x, y and rotation. Held at random placements of ballast stones whose
+//    two points share the stiffness (a corner near a face's end, the clipped points' regime), against
+//    central differences of E_s (step 1e-9 m; their error ~1e-10 of the force), to 1e-6 of the force.
 //  - Hand-over. A corner on a face whose incident edge turns from one of its sides to the other moves from
 //    one slot to the other; its shear spring (ks u_s) must move with it: the shear force after the turn is
 //    the one before plus ks times the increment of that step.
@@ -424,6 +430,71 @@ TEST(ConvexManifold, ReferenceFaceSwitchWithCoresOverlappingClosesTheLedger) {
   EXPECT_TRUE(cores_overlapped);
   EXPECT_GE(switches, 1);
   EXPECT_LE(std::abs(prev.energy - e0 + work), 1e-4 * e0);
+}
+
+// Frictionless, E_s(q) is the potential of the manifold's forces (header comment): F_B = -grad_B E_s at
+// placements where the two points share the stiffness, the regime of the clipped points (short cut edges
+// near a face's end). A push blended from n to m along a clipped point's edge, no gradient, missed it by up
+// to 60 % of the force at such placements.
+TEST(ConvexManifold, ForcesAreTheGradientOfTheStoredEnergyWhereThePointsShare) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const StoneShapeSettings shape;
+  int checked = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 4000 && checked < 100; ++trial) {
+    const Stone sa = random_stone(rng, 0.03, shape), sb = random_stone(rng, 0.04, shape);
+    const double phi = 2.0 * kPi * u(rng), theta = 2.0 * kPi * u(rng);
+    const double gap = 5e-4 * (0.7 + 1.2 * u(rng));  // cores apart, overlaps up to 0.65 mm
+    const Vec2 dir{std::cos(phi), std::sin(phi)};
+    Pair p;
+    p.sb.scene.material.friction_angle_deg = 0.0;
+    p.sb.scene.material.shear_stiffness_n_m = 0.0;
+    p.add(sa.ring, {}, 0.0, {}, true);
+    const std::size_t b =
+        p.add(sb.ring, dir * distance_for_gap(sa.ring, sb.ring, theta, dir, {}, gap), theta, {});
+    const Scene& scene = p.sb.finalize();
+    const BodyStateArray s0 = p.sb.state();
+    ContactList list;
+    list.skin_m = 0.01;
+    std::vector<ContactHistory> history;
+    list.build(scene, s0.view(), history);
+    ForceWorkspace ws;
+    struct Sample {
+      double energy = 0.0;
+      double force[3] = {0.0, 0.0, 0.0};
+      bool shared = false;
+    };
+    const auto sample = [&](int dof, double delta) {
+      BodyStateArray s = s0;
+      if (dof >= 0) s.position()[3 * b + static_cast<std::size_t>(dof)] += delta;
+      ForceRequest req;
+      req.record_contacts = true;
+      ForceResult res;
+      evaluate_forces(scene, s.view(), list, req, ws, res);
+      Sample out;
+      out.energy = res.spring_energy_j;
+      for (std::size_t d = 0; d < 3; ++d) out.force[d] = res.generalized_force[3 * b + d];
+      for (const ContactRecord& c : res.contacts)
+        out.shared = out.shared || (c.stiffness_weight > 0.5 && c.stiffness_weight < 1.0);
+      return out;
+    };
+    const Sample at = sample(-1, 0.0);
+    if (!at.shared) continue;
+    ++checked;
+    const double arm_m = 0.03;  // the rotation's derivative per radian, scaled to a force by 1 / arm
+    const double step[3] = {1e-9, 1e-9, 1e-9 / arm_m};
+    double mismatch = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const double gradient = (sample(d, step[d]).energy - sample(d, -step[d]).energy) / (2.0 * step[d]);
+      mismatch += std::abs(at.force[d] + gradient) * (d == 2 ? 1.0 / arm_m : 1.0);
+    }
+    const double scale = std::hypot(at.force[0], at.force[1]) + std::abs(at.force[2]) / arm_m;
+    worst = std::max(worst, mismatch / scale);
+    EXPECT_LE(mismatch, 1e-6 * scale) << "trial " << trial;
+  }
+  EXPECT_GE(checked, 100);
+  RecordProperty("worst_relative_mismatch", std::to_string(worst));
 }
 
 // A corner of B on A's top face, B a square turned by 45 degrees about it: at exactly 45 degrees the two

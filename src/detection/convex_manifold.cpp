@@ -218,11 +218,13 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
   // its separation s changes at the rate u . m, u the relative velocity there and m = n - tangent (e . n) /
   // (e . tangent) for the edge direction e: m is normal to the edge, |m| = 1 / cos(the edge's angle to
   // the face). So the force kn delta m is the exact gradient of kn delta^2 / 2 there and conserves energy,
-  // where kn delta n would not (its error, F v_t tan(angle), reached 1 % of an impact's energy). The clipped
-  // point is an incident vertex, pushed along n, when either end of the edge reaches the plane: the one
-  // outside as it comes in, the one inside as it goes out (the clipped point is then that vertex). So within
-  // L0 of either the push turns smoothly from n to m, and the force stays continuous; only those bands are
-  // not conservative (at most F tan(angle) L0 / 2 a crossing).
+  // where kn delta n would not (its error, F v_t tan(angle), reached 1 % of an impact's energy). The push is
+  // m as soon as the point is clipped, and n while it is an incident vertex: where an end of the edge crosses
+  // the plane the overlap is continuous but its gradient turns from n to m, so the force jumps there
+  // (by F tan(angle) along the face) while the energy stays the potential's. A push blended from n to m over
+  // a band (a continuous force that is no gradient) would do work F tan(angle) per unit of sliding in it,
+  // lost or gained: in a sheared stone cell, where the short cut edges of faces near a corner spend their
+  // time in such bands, that work dominates the ledger's error.
   const Vec2 edge = v21 - v22;
   const double edge_along = dot(edge, tangent);
   const double min_cos = 0.1 * norm(edge);  // at most 10 times the force along n: steeper edges are capped
@@ -236,9 +238,7 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
     side[k].s = dot(x - v11, n);
     side[k].nrm = n;
     side[k].x_ref = x - n * side[k].s;
-    const auto ramp = [&](double d) { return d <= 0.0 ? 0.0 : (l0 > 0.0 ? smoothstep01(d / l0) : 1.0); };
-    const double turn = ramp(depth) * ramp(inside);
-    side[k].push = n * (1.0 - turn) + m_clip * turn;
+    side[k].push = depth > 0.0 && inside > 0.0 ? m_clip : n;
   };
   const bool disjoint = upper2 < 0.0 || length < lower2;
   if (!disjoint) {
