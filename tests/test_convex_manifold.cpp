@@ -42,12 +42,14 @@
 //    force on B is -dE_s/dq_B for its x, y and rotation. Held at random placements of ballast stones whose
 //    two points share the stiffness (a corner near a face's end, the clipped points' regime), against
 //    central differences of E_s (step 1e-9 m; their error ~1e-10 of the force), to 1e-6 of the force.
+//    Round a closed path near a face's end (a corner and a clipped point sharing) the forces do no work.
 //  - Hand-over. A corner on a face whose incident edge turns from one of its sides to the other moves from
 //    one slot to the other; its shear spring (ks u_s) must move with it: the shear force after the turn is
 //    the one before plus ks times the increment of that step.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -495,6 +497,63 @@ TEST(ConvexManifold, ForcesAreTheGradientOfTheStoredEnergyWhereThePointsShare) {
   }
   EXPECT_GE(checked, 100);
   RecordProperty("worst_relative_mismatch", std::to_string(worst));
+}
+
+// Frictionless, a conservative contact does no work round a closed path. B, a square turned by 0.3 rad, has
+// its lowest corner 0.2 mm deep on A's top face, 0.5 mm inside the face's end: its incident edge leaves the
+// slab there, so the manifold is that corner and a clipped point on the end plane sharing the stiffness.
+// B is moved round a closed loop in (x, y, theta) (0.3 mm, 0.03 mm, 1 mrad amplitudes, 20,000 steps) that
+// keeps both: the work W of the pass's forces on B (the trapezoid, its error ~1e-8 of E_s measured) is held
+// to 1e-6 of the largest E_s. A push blended from n to m along the clipped point's edge did W = -2.8e-2 of
+// it.
+TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
+  Pair p;
+  p.sb.scene.material.friction_angle_deg = 0.0;
+  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  const double a = 0.02, tilt = 0.3;
+  p.add(rectangle(0.05, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0, its end at x = 0.05
+  const Vec2 corner = rotate(Vec2{-a, -a}, tilt);             // B's lowest vertex, from its centre
+  const std::size_t b = p.add(rectangle(a, a), Vec2{0.05 - 5e-4, 2 * p.rounding_m - 2e-4} - corner, tilt, {});
+  const Scene& scene = p.sb.finalize();
+  BodyStateArray s = p.sb.state();
+  const Vec2 x0 = s.view().x(b);
+  ContactList list;
+  list.skin_m = 0.02;
+  std::vector<ContactHistory> history;
+  list.build(scene, s.view(), history);
+  ForceWorkspace ws;
+  const auto q_of = [&](double phi) {
+    return std::array<double, 3>{x0.x + 3e-4 * std::sin(phi), x0.y + 3e-5 * std::sin(2.0 * phi),
+                                 1e-3 * (std::sin(phi + 1.0) - std::sin(1.0))};
+  };
+  double lowest_weight = 1.0;
+  const auto sample = [&](const std::array<double, 3>& q, double& energy, std::array<double, 3>& force) {
+    for (std::size_t d = 0; d < 3; ++d) s.position()[3 * b + d] = q[d];
+    ForceRequest req;
+    req.record_contacts = true;
+    ForceResult res;
+    evaluate_forces(scene, s.view(), list, req, ws, res);
+    energy = res.spring_energy_j;
+    for (std::size_t d = 0; d < 3; ++d) force[d] = res.generalized_force[3 * b + d];
+    for (const ContactRecord& c : res.contacts) lowest_weight = std::min(lowest_weight, c.stiffness_weight);
+  };
+  const int steps = 20000;
+  std::array<double, 3> q_prev = q_of(0.0), f_prev;
+  double e_prev, e_max = 0.0, work = 0.0;
+  sample(q_prev, e_prev, f_prev);
+  const double e0 = e_prev;
+  for (int k = 1; k <= steps; ++k) {
+    const std::array<double, 3> q = q_of(2.0 * kPi * k / steps);
+    std::array<double, 3> f;
+    sample(q, e_prev, f);
+    for (std::size_t d = 0; d < 3; ++d) work += 0.5 * (f_prev[d] + f[d]) * (q[d] - q_prev[d]);
+    e_max = std::max(e_max, e_prev);
+    f_prev = f;
+    q_prev = q;
+  }
+  EXPECT_LT(lowest_weight, 0.75);  // the two points share the stiffness
+  EXPECT_NEAR(e_prev, e0, 1e-9 * e0);
+  EXPECT_LE(std::abs(work), 1e-6 * e_max);
 }
 
 // A corner of B on A's top face, B a square turned by 45 degrees about it: at exactly 45 degrees the two
