@@ -717,6 +717,8 @@ void run_bed(const Settings& s, bool discs, const fs::path& dir, BedResult& out)
 // end (critical) friction angles the biaxial test measured on the same grains at its lowest confining
 // stress (the bed under a sleeper is confined by a few kPa of crib ballast), against the pressure the load
 // and the sleeper's weight put on its base.
+constexpr double kCarriedFractionOfWidth = 0.05;  // settlement / B below which the bed carried the load
+
 std::string bearing_explanation(const Settings& s, const BedResult beds[2], const fs::path& out_dir) {
   const fs::path csv = s.biaxial_results == "auto" ? out_dir.parent_path() / "biaxial" / "results.csv"
                                                    : fs::path(s.biaxial_results);
@@ -750,14 +752,14 @@ std::string bearing_explanation(const Settings& s, const BedResult beds[2], cons
      << s.sleeper_height_m << " m. Applied at the peak load: " << fixed(pressure * 1e-3, 1)
      << " kPa (load and sleeper weight over B).\n\n"
      << "| bed | biaxial sample (sigma3) | peak / end phi (deg) | q_u with peak / end phi (kPa) | factor of "
-        "safety "
-        "q_u / q, peak / end |\n|---|---|---|---|---|\n";
+        "safety q_u / q, peak / end | settlement at peak load (mm), / B |\n|---|---|---|---|---|---|\n";
+  std::ostringstream verdicts;
   for (int k = 0; k < 2; ++k) {
     const BedResult& b = beds[k];
     const std::string sample = b.name == "angular" ? "stones" : "discs";
     const auto it = lowest.find(sample);
     if (it == lowest.end()) {
-      md << "| " << b.name << " | (no " << sample << " sample in the biaxial results) | | | |\n";
+      md << "| " << b.name << " | (no " << sample << " sample in the biaxial results) | | | | |\n";
       continue;
     }
     const Angles& a = it->second;
@@ -768,7 +770,19 @@ std::string bearing_explanation(const Settings& s, const BedResult beds[2], cons
     md << "| " << b.name << " | " << sample << " (" << fixed(a.sigma3_kpa, 0) << " kPa) | "
        << fixed(a.peak_deg, 1) << " / " << fixed(a.end_deg, 1) << " | " << fixed(peak.ultimate_pa * 1e-3, 0)
        << " / " << fixed(end.ultimate_pa * 1e-3, 0) << " | " << fixed(peak.ultimate_pa / pressure, 2) << " / "
-       << fixed(end.ultimate_pa / pressure, 2) << " |\n";
+       << fixed(end.ultimate_pa / pressure, 2) << " | " << fixed(b.monotonic.settlement_at_max_m * 1e3, 2)
+       << ", " << sci(b.monotonic.settlement_at_max_m / s.sleeper_width_m) << " |\n";
+    // A general shear failure shows as a settlement of the order of the footing's width; a bed that
+    // stops within a few percent of B under the peak load has carried it.
+    const bool predicted_failure = peak.ultimate_pa < pressure;
+    const bool carried = b.monotonic.settlement_at_max_m < kCarriedFractionOfWidth * s.sleeper_width_m;
+    verdicts << "- " << b.name << ": the peak angle predicts that the bed "
+             << (predicted_failure ? "fails" : "carries the load") << " (factor "
+             << fixed(peak.ultimate_pa / pressure, 2) << "); measured, it "
+             << (carried ? "carried the peak load" : "did not stop") << " (settlement "
+             << fixed(b.monotonic.settlement_at_max_m * 1e3, 2) << " mm, " << (carried ? "below " : "above ")
+             << fixed(100.0 * kCarriedFractionOfWidth, 0)
+             << " % of B): " << (predicted_failure == !carried ? "borne out" : "NOT borne out") << ".\n";
   }
   md << "\nA factor of safety below 1 means the bed cannot carry the sleeper's load by its strength: it "
         "fails "
@@ -776,7 +790,15 @@ std::string bearing_explanation(const Settings& s, const BedResult beds[2], cons
         "settles by the bed's compression and rearrangement only. N_gamma grows about tenfold from 30 to 45 "
         "deg, which is why a few degrees of friction angle separate a bed that carries the load from one "
         "that "
-        "does not.\n";
+        "does not.\n\n"
+     << verdicts.str()
+     << "\nThe strip-footing formula assumes a deep, wide bed of a rigid-plastic solid at the overburden of "
+        "the crib (gamma times its depth, a few kPa); the bay here is "
+     << s.bed.width_m << " m wide ("
+     << (s.periodic ? "periodic: the neighbouring sleepers' images" : "between frictionless walls")
+     << "), on a fixed floor about " << s.bed.depth_m
+     << " m below the sleeper, and the biaxial angles come from its lowest confining stress, well above "
+        "that overburden. Where the reading and the measurement disagree it is the reading that is crude.\n";
   return md.str();
 }
 

@@ -31,6 +31,7 @@ std::vector<double> stresses_pa(StudyIni& ini, const std::string& key) {
 BiaxialSettings sample_settings(const BiaxialStudyConfig& config, const SampleCases& sample) {
   BiaxialSettings t = config.test;
   if (sample.cell_m > 0.0) t.cell_m = sample.cell_m;
+  if (sample.inertial_number > 0.0) t.inertial_number = sample.inertial_number;
   return t;
 }
 
@@ -56,6 +57,7 @@ BiaxialStudyConfig read_biaxial_config(const std::string& text) {
   t.kinetic_ratio = ini.positive("consolidation.kinetic_ratio");
   t.consolidation_time_max_s = ini.positive("consolidation.time_max");
   t.inertial_number = ini.in_range("shear.inertial_number", 1e-6, 0.1);
+  t.shear_servo_alpha = ini.in_range("shear.servo_alpha", 1e-4, 0.5);
   t.axial_strain = ini.in_range("shear.axial_strain", 0.01, 0.5);
   t.rows = static_cast<int>(ini.in_range("shear.rows", 10.0, 1e6));
   ShearAnalysisSettings& a = c.analysis;
@@ -81,6 +83,8 @@ BiaxialStudyConfig read_biaxial_config(const std::string& text) {
     s.confining_stresses_pa =
         ini.has(key + ".confining_stresses_kpa") ? stresses_pa(ini, key + ".confining_stresses_kpa") : common;
     if (ini.has(key + ".cell_size")) s.cell_m = ini.positive(key + ".cell_size");
+    if (ini.has(key + ".inertial_number"))
+      s.inertial_number = ini.in_range(key + ".inertial_number", 1e-6, 0.1);
     if (ini.has(key + ".rolling_friction"))
       s.sample.rolling_friction = ini.in_range(key + ".rolling_friction", 0.0, 2.0);
     known.push_back(s);

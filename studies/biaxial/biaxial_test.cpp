@@ -167,6 +167,7 @@ BiaxialResult run_biaxial_test(const BiaxialSample& sample, double sigma3_pa, co
   Scene shear = base;
   shear.material.friction_angle_deg = sample.friction_angle_deg;
   shear.boundary = bc;
+  shear.boundary.cell_servo_gain_1_s_pa = s.shear_servo_alpha / (kn * out.dt_s);
   shear.boundary.cell[1].mode = SideMode::velocity;
   shear.boundary.cell[1].strain_rate_1_s = out.strain_rate_1_s;
   stepper = continue_on(shear, *stepper, cd);

@@ -56,7 +56,8 @@ struct BiaxialSettings {
   std::uint64_t seed = 1;
   double dt_factor = 0.25;  // of the critical step (critical_time_step.hpp)
   double consolidation_friction_deg = 0.0;
-  double servo_alpha = 0.05;
+  double servo_alpha = 0.05;        // consolidation: G = servo_alpha / (kn dt)
+  double shear_servo_alpha = 0.05;  // the lateral servo while shearing, likewise
   double consolidation_max_strain_rate_1_s = 1.0;
   double stress_tolerance = 0.01;
   double kinetic_ratio = 1e-4;
