@@ -179,6 +179,15 @@ TEST(ConvexManifold, OrbitWithCoresApartIsContinuous) {
   EXPECT_LE(jumps, checked / 100000);
 }
 
+// A contact list of the scene with a 20 mm skin: the pairs of a path of positions set by a test, built once.
+ContactList wide_list(const Scene& scene, const BodyStateArray& state) {
+  ContactList list;
+  list.skin_m = 0.02;
+  std::vector<ContactHistory> history;
+  list.build(scene, state.view(), history);
+  return list;
+}
+
 // Two free stones in the plane, no gravity, the ballast's material without damping.
 struct Pair {
   testing::SceneBuilder sb;
@@ -204,6 +213,13 @@ struct Pair {
     s.radius_m = rounding_m;
     s.vertices = placed_ring(ring, at, theta);
     return sb.add({s}, velocity, 0.0, fixed);
+  }
+  // Without friction or shear spring: the stored energy is the normal springs' alone.
+  static Pair frictionless() {
+    Pair p;
+    p.sb.scene.material.friction_angle_deg = 0.0;
+    p.sb.scene.material.shear_stiffness_n_m = 0.0;
+    return p;
   }
   std::vector<Vec2> world_ring(const Scene& scene, const BodyStateArray& state, std::size_t body) const {
     return placed_ring(scene.bodies[body].shapes[0].vertices, state.view().x(body), state.view().theta(body));
@@ -329,19 +345,14 @@ TEST(ConvexManifold, StonePressedAtTenTimesTheBallastForceIsHeld) {
 // step): E_s + W is held to 1e-4 of E_s. That needs the sharing's own force (convex_manifold.hpp): without
 // it the path loses one point's kn delta^2 / 2 uncounted, half of E_s (checked: 0.5 of it).
 TEST(ConvexManifold, FaceSlidingOffACornerClosesTheLedger) {
-  Pair p;
-  p.sb.scene.material.friction_angle_deg = 0.0;
-  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  Pair p = Pair::frictionless();
   const double a = 0.02, depth = 1e-4;
   p.add(rectangle(0.05, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0, corner at x = 0.05
   const std::size_t b = p.add(rectangle(a, a), {0.06, a + 2 * p.rounding_m - depth}, 0.0, {});
   const Scene& scene = p.sb.finalize();
   BodyStateArray s = p.sb.state();
   const double x0 = s.view().x(b).x;
-  ContactList list;
-  list.skin_m = 0.02;
-  std::vector<ContactHistory> history;
-  list.build(scene, s.view(), history);
+  const ContactList list = wide_list(scene, s);
   ForceWorkspace ws;
   auto sample = [&](double x, double& energy, double& fx) {
     s.position()[3 * b] = x0 + x;
@@ -378,19 +389,14 @@ TEST(ConvexManifold, FaceSlidingOffACornerClosesTheLedger) {
 // deepest overlap moves by the step's motion only, and E_s + W by at most 1e-4 of E_s: the two faces'
 // manifolds differ by O(tilt^2) (2e-4) at the switch.
 TEST(ConvexManifold, ReferenceFaceSwitchWithCoresOverlappingClosesTheLedger) {
-  Pair p;
-  p.sb.scene.material.friction_angle_deg = 0.0;
-  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  Pair p = Pair::frictionless();
   const double a = 0.02, tilt = 0.02, depth = 2e-3;
   p.add(rectangle(a, a), {0.0, 0.0}, 0.0, {}, true);
   const std::size_t b = p.add(rectangle(a, a), {0.0, 2 * a + 2 * p.rounding_m - depth}, 0.0, {});
   const Scene& scene = p.sb.finalize();
   BodyStateArray s = p.sb.state();
   const Vec2 start = s.view().x(b);
-  ContactList list;
-  list.skin_m = 0.02;
-  std::vector<ContactHistory> history;
-  list.build(scene, s.view(), history);
+  const ContactList list = wide_list(scene, s);
   ForceWorkspace ws;
   struct Sample {
     double energy = 0.0, fx = 0.0, deepest = 0.0, side = 0.0;
@@ -449,18 +455,13 @@ TEST(ConvexManifold, ForcesAreTheGradientOfTheStoredEnergyWhereThePointsShare) {
     const double phi = 2.0 * kPi * u(rng), theta = 2.0 * kPi * u(rng);
     const double gap = 5e-4 * (0.7 + 1.2 * u(rng));  // cores apart, overlaps up to 0.65 mm
     const Vec2 dir{std::cos(phi), std::sin(phi)};
-    Pair p;
-    p.sb.scene.material.friction_angle_deg = 0.0;
-    p.sb.scene.material.shear_stiffness_n_m = 0.0;
+    Pair p = Pair::frictionless();
     p.add(sa.ring, {}, 0.0, {}, true);
     const std::size_t b =
         p.add(sb.ring, dir * distance_for_gap(sa.ring, sb.ring, theta, dir, {}, gap), theta, {});
     const Scene& scene = p.sb.finalize();
     const BodyStateArray s0 = p.sb.state();
-    ContactList list;
-    list.skin_m = 0.01;
-    std::vector<ContactHistory> history;
-    list.build(scene, s0.view(), history);
+    const ContactList list = wide_list(scene, s0);
     ForceWorkspace ws;
     struct Sample {
       double energy = 0.0;
@@ -507,9 +508,7 @@ TEST(ConvexManifold, ForcesAreTheGradientOfTheStoredEnergyWhereThePointsShare) {
 // to 1e-6 of the largest E_s. A push blended from n to m along the clipped point's edge did W = -2.8e-2 of
 // it.
 TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
-  Pair p;
-  p.sb.scene.material.friction_angle_deg = 0.0;
-  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  Pair p = Pair::frictionless();
   const double a = 0.02, tilt = 0.3;
   p.add(rectangle(0.05, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0, its end at x = 0.05
   const Vec2 corner = rotate(Vec2{-a, -a}, tilt);             // B's lowest vertex, from its centre
@@ -517,10 +516,7 @@ TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
   const Scene& scene = p.sb.finalize();
   BodyStateArray s = p.sb.state();
   const Vec2 x0 = s.view().x(b);
-  ContactList list;
-  list.skin_m = 0.02;
-  std::vector<ContactHistory> history;
-  list.build(scene, s.view(), history);
+  const ContactList list = wide_list(scene, s);
   ForceWorkspace ws;
   const auto q_of = [&](double phi) {
     return std::array<double, 3>{x0.x + 3e-4 * std::sin(phi), x0.y + 3e-5 * std::sin(2.0 * phi),
@@ -564,9 +560,7 @@ TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
 // energy changes by minus the work of the forces on B (E_s + W held to 1e-4 of E_s, the trapezoid over 1e-5
 // rad steps; the jump was 0.3 of it).
 TEST(ConvexManifold, BluntVertexKeepsItsTouchingNeighbourAsItTurns) {
-  Pair p;
-  p.sb.scene.material.friction_angle_deg = 0.0;
-  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  Pair p = Pair::frictionless();
   p.add(rectangle(0.1, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0
   const double deg = kPi / 180.0, lift = 2 * p.rounding_m - 5e-4;
   const std::vector<Vec2> ring = {{0.0, 0.0},
@@ -578,10 +572,7 @@ TEST(ConvexManifold, BluntVertexKeepsItsTouchingNeighbourAsItTurns) {
   const Scene& scene = p.sb.finalize();
   BodyStateArray s = p.sb.state();
   const Vec2 pivot{0.0, lift}, arm0 = s.view().x(b) - pivot;
-  ContactList list;
-  list.skin_m = 0.02;
-  std::vector<ContactHistory> history;
-  list.build(scene, s.view(), history);
+  const ContactList list = wide_list(scene, s);
   ForceWorkspace ws;
   const auto sample = [&](double theta, double& energy, std::array<double, 3>& force,
                           std::array<double, 3>& q) {
