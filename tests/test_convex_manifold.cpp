@@ -188,6 +188,16 @@ ContactList wide_list(const Scene& scene, const BodyStateArray& state) {
   return list;
 }
 
+// The pass's forces and energy at a state, its contacts recorded.
+ForceResult recorded_forces(const Scene& scene, const BodyStateArray& state, const ContactList& list,
+                            ForceWorkspace& ws) {
+  ForceRequest req;
+  req.record_contacts = true;
+  ForceResult res;
+  evaluate_forces(scene, state.view(), list, req, ws, res);
+  return res;
+}
+
 // Two free stones in the plane, no gravity, the ballast's material without damping.
 struct Pair {
   testing::SceneBuilder sb;
@@ -404,10 +414,7 @@ TEST(ConvexManifold, ReferenceFaceSwitchWithCoresOverlappingClosesTheLedger) {
   auto sample = [&](double x) {
     s.position()[3 * b] = start.x + x;
     s.position()[3 * b + 2] = tilt;
-    ForceRequest req;
-    req.record_contacts = true;
-    ForceResult res;
-    evaluate_forces(scene, s.view(), list, req, ws, res);
+    const ForceResult res = recorded_forces(scene, s, list, ws);
     Sample out;
     out.energy = res.spring_energy_j;
     out.fx = res.generalized_force[3 * b];
@@ -471,10 +478,7 @@ TEST(ConvexManifold, ForcesAreTheGradientOfTheStoredEnergyWhereThePointsShare) {
     const auto sample = [&](int dof, double delta) {
       BodyStateArray s = s0;
       if (dof >= 0) s.position()[3 * b + static_cast<std::size_t>(dof)] += delta;
-      ForceRequest req;
-      req.record_contacts = true;
-      ForceResult res;
-      evaluate_forces(scene, s.view(), list, req, ws, res);
+      const ForceResult res = recorded_forces(scene, s, list, ws);
       Sample out;
       out.energy = res.spring_energy_j;
       for (std::size_t d = 0; d < 3; ++d) out.force[d] = res.generalized_force[3 * b + d];
@@ -525,10 +529,7 @@ TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
   double lowest_weight = 1.0;
   const auto sample = [&](const std::array<double, 3>& q, double& energy, std::array<double, 3>& force) {
     for (std::size_t d = 0; d < 3; ++d) s.position()[3 * b + d] = q[d];
-    ForceRequest req;
-    req.record_contacts = true;
-    ForceResult res;
-    evaluate_forces(scene, s.view(), list, req, ws, res);
+    const ForceResult res = recorded_forces(scene, s, list, ws);
     energy = res.spring_energy_j;
     for (std::size_t d = 0; d < 3; ++d) force[d] = res.generalized_force[3 * b + d];
     for (const ContactRecord& c : res.contacts) lowest_weight = std::min(lowest_weight, c.stiffness_weight);
