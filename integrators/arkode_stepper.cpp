@@ -174,19 +174,25 @@ struct ArkodeStepper::Impl {
   // Events: per slot, the switches (kSwitch* bits) that held at the start of the step being taken and that
   // choice.events locates (event_switches()).
   std::vector<std::uint8_t> held;
-  // Chatter (a Zeno sequence): a slot whose switch is located again within kChatterWindow dt of its last
-  // located switch, at the same state to round-off (a stick-to-slip switch whose slip power is
-  // 0 there to round-off, decided back to sticking by the next step's end, then located again, every
-  // 1e-16 s: measured on the 400-disc gas with every event), no longer has that switch located for the next
-  // dt (chatter_until): it switches at the end of its step, as without events (counted as unlocated).
+  // Chatter (a Zeno sequence): a slot whose tangential or normal-clip switch is located again within
+  // kChatterWindow dt of its last located switch of the same kind, at the same state to round-off (a
+  // stick-to-slip switch whose slip power is 0 there to round-off, decided back to sticking by the next
+  // step's end, then located again, every 1e-16 s: measured on the 400-disc gas with every event), no
+  // longer has that switch located for the next dt (chatter_until): it switches at the end of its step, as
+  // without events (counted as unlocated). Neither a switch of another kind at the same instant (an onset
+  // whose new contact sticks and then slips at once, or one undone and redone by the overlap's round-off)
+  // nor the contact switch itself is taken off: a contact switched at a step's end instead of its root
+  // leaves an error of second order in dt (measured on the convergence study's undamped packing: its
+  // unlocated onset held every table at order 2).
   static constexpr double kChatterWindow = 1e-9;
   std::vector<double> last_event_t, chatter_until;
-  std::vector<std::uint8_t> chatter_bits;
+  std::vector<std::uint8_t> chatter_bits, last_event_bits;  // last_event_bits: the kinds last located
   long chattering = 0;  // slots whose switches were taken off the event search (statistics)
   void reset_chatter() {
     last_event_t.assign(k, -std::numeric_limits<double>::infinity());
     chatter_until.assign(k, -std::numeric_limits<double>::infinity());
     chatter_bits.assign(k, 0);
+    last_event_bits.assign(k, 0);
   }
   ForceWorkspace margin_ws;  // evaluate_margins() of the event search
   ArkodeEvent last_event;
@@ -909,12 +915,14 @@ struct ArkodeStepper::Impl {
         if (!sign_switch) ++own.events;
         counted = true;
       }
-      if (t - last_event_t[j] <= window) {
+      const auto recurring = static_cast<std::uint8_t>(bits & last_event_bits[j] & ~kSwitchContact);
+      if (t - last_event_t[j] <= window && recurring != 0) {
         if (t >= chatter_until[j]) ++chattering;
-        chatter_bits[j] |= bits;
+        chatter_bits[j] |= recurring;
         chatter_until[j] = t + choice.dt_s;
       }
       last_event_t[j] = t;
+      last_event_bits[j] = bits;
     }
     return true;
   }
