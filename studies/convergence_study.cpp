@@ -18,7 +18,18 @@
 //  (c) 50 discs (r = 10-11.5 mm) on a 5 x 10 grid in a walled box with random velocities of up to
 //      0.5 m/s, gravity, friction 30 deg, zeta_n = 0.1, kn = 1e6, ks = 5e5, run for 0.03 s (about
 //      46 / omega_contact, dozens of contact onsets and separations). Error: the rms over the discs
-//      of |x - x_ref| / r_mean at the end.
+//      of |x - x_ref| / r_mean at the end (final_position) and at t = 0.0125 s (early_position).
+//      c_packing_undamped: the same packing with zeta_n = 0, with every event located only.
+//      Why the damped packing falls short of the formal order at the end even with every event located
+//      (measured with arkode.events = all at every dt): from t = 0.0134 s on, a few contacts chatter
+//      between sticking and sliding at every step. A sticking contact that leaves the cap slides, but
+//      its slide margin -s (v_t - ride) is already <= 0 where the step begins: the ride of a sliding
+//      spring, -s mu kn delta_dot / ks, omits the cn d(delta_dot)/dt part of the cap's rate
+//      (part_tangential.hpp), so where the dashpot part of the cap falls the slide looks like slipping
+//      backwards. That switch cannot be located (it did not hold at the step's start) and is taken at the
+//      step's end, then the contact slips again: unlocated switches double with each halving of dt, and
+//      their error is of low order. Before the first of them (early_position), and on the undamped
+//      packing (no dashpot: the ride is exact), every table shows its order.
 //  References for (b) and (c): ARKODE_DORMAND_PRINCE_7_4_5 with every event located at a quarter of the
 //  smallest dt. Not Verner 8(5)6, the most accurate table on (a): measured on (c) at dt = 3.9e-6 s,
 //  classic-rk4+events and Dormand-Prince+events agree to 1.5e-6 r with classic-rk4+events at half
@@ -33,14 +44,16 @@
 // with every switch located ('+all': the normal clip, stick to slip, slip to stick; arkode.events = all);
 // dt halving (7 values, --quick: 4).
 // Observed order: least-squares slope of log error against log dt over the three finest dt whose
-// error is above the round-off floor (1e-11 relative).
+// error is above the round-off floor (1e-11 relative; on the packings 1e-10, ten times the round-off
+// level measured there).
 //
 // Expected (docs/verification.md sec. 1): without events every scheme drops to about order 1-2 on (a)
 // with the dashpot (the force jumps at onset) and about 2 without it (the force is continuous,
 // its derivative jumps); located events restore the formal order (classic RK4: 4). Central
 // difference: 2 with the extrapolated dashpot, 1 with the lagged one when damped. (b) has no
 // onset (the disc starts in contact): the formal orders, except where stick-slip transitions and
-// the Coulomb projection intervene (sliding). (c) mixes everything: low orders for every scheme.
+// the Coulomb projection intervene (sliding). (c) mixes everything: low orders for every scheme without
+// events or with contact events only; with every event located, the formal orders except as above.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -60,9 +73,20 @@ using kit::IntegratorCase;
 
 constexpr double kG = 9.81;
 
-enum class Problem { impact_undamped, impact_damped, incline_rolling, incline_sliding, packing };
+enum class Problem {
+  impact_undamped,
+  impact_damped,
+  incline_rolling,
+  incline_sliding,
+  packing,
+  packing_undamped
+};
 const Problem kProblems[] = {Problem::impact_undamped, Problem::impact_damped, Problem::incline_rolling,
-                             Problem::incline_sliding, Problem::packing};
+                             Problem::incline_sliding, Problem::packing,       Problem::packing_undamped};
+bool is_packing(Problem p) { return p == Problem::packing || p == Problem::packing_undamped; }
+// The packing's earlier measure: the positions at 5/12 of the run (t = 0.0125 s), before the first
+// unlocated switch (below).
+constexpr std::uint64_t kEarlyNumerator = 5, kEarlyDenominator = 12;
 
 std::string problem_name(Problem p) {
   switch (p) {
@@ -76,13 +100,15 @@ std::string problem_name(Problem p) {
       return "b_incline_sliding";
     case Problem::packing:
       return "c_packing";
+    case Problem::packing_undamped:
+      return "c_packing_undamped";
   }
   return "";
 }
 // The error measures of each problem (the first is the headline one).
 std::vector<std::string> metric_names(Problem p) {
   if (p == Problem::impact_undamped || p == Problem::impact_damped) return {"restitution", "duration"};
-  if (p == Problem::packing) return {"final_position"};
+  if (is_packing(p)) return {"final_position", "early_position"};
   return {"acceleration"};
 }
 
@@ -152,7 +178,7 @@ void build(Problem p, Setup& s) {
   } else {
     m.normal_stiffness_n_m = 1e6;
     m.shear_stiffness_n_m = 5e5;
-    m.normal_damping_ratio = 0.1;
+    m.normal_damping_ratio = p == Problem::packing ? 0.1 : 0.0;
     m.friction_angle_deg = 30.0;
     sc.gravity_m_s2 = {0.0, -kG};
     sc.domain = {0.0, 0.125, 0.0, 0.3};
@@ -176,6 +202,7 @@ void build(Problem p, Setup& s) {
 struct Sample {
   double dt_s = 0.0;
   long rhs = 0;
+  long unlocated = 0;         // switches of a located kind taken at a step's end (ArkodeCounters)
   std::vector<double> value;  // raw measured quantities (restitution, duration; acceleration; positions)
   std::string failure;
 };
@@ -195,9 +222,13 @@ Sample run_one(Problem p, Setup& s, const StepperChoice& base, std::uint64_t ste
       const double vrel = v.v(1).x - v.v(0).x, gap = v.x(1).x - v.x(0).x - 2.0 * s.radius_m;
       const double t_off = s.end_time_s - gap / vrel;
       out.value = {vrel / (2.0 * s.v0), t_off - s.t_on_s};
-    } else if (p == Problem::packing) {
+    } else if (is_packing(p)) {
+      // The final state, then the state at kEarlyNumerator / kEarlyDenominator of the run.
+      st->advance_to(steps * kEarlyNumerator / kEarlyDenominator);
+      const std::vector<double> early = st->synchronized_state().data;
       st->advance_to(steps);
       out.value = st->synchronized_state().data;
+      out.value.insert(out.value.end(), early.begin(), early.end());
     } else {
       const double per_h = static_cast<double>(steps) / 3.0;
       double pos[3];
@@ -208,6 +239,7 @@ Sample run_one(Problem p, Setup& s, const StepperChoice& base, std::uint64_t ste
       out.value = {(pos[2] - 2.0 * pos[1] + pos[0]) / (s.measure_h * s.measure_h)};
     }
     out.rhs = kit::rhs_evaluations(*st);
+    if (const auto* a = dynamic_cast<const ArkodeStepper*>(st.get())) out.unlocated = a->counters().unlocated;
   } catch (const std::exception& e) {
     out.failure = e.what();
   }
@@ -221,14 +253,20 @@ std::vector<double> errors(Problem p, const Setup& s, const Sample& x, const Sam
   if (p == Problem::impact_undamped || p == Problem::impact_damped)
     return {std::abs(x.value[0] - s.restitution) / s.restitution,
             std::abs(x.value[1] - s.duration_s) / s.duration_s};
-  if (p == Problem::packing) {
-    const std::size_t n = x.value.size() / 6;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = x.value[3 * i] - ref.value[3 * i], dy = x.value[3 * i + 1] - ref.value[3 * i + 1];
-      sum += dx * dx + dy * dy;
+  if (is_packing(p)) {
+    // Two states of 6 n values each: final, early.
+    const std::size_t n = x.value.size() / 12;
+    std::vector<double> out;
+    for (const std::size_t at : {std::size_t{0}, 6 * n}) {
+      double sum = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double dx = x.value[at + 3 * i] - ref.value[at + 3 * i];
+        const double dy = x.value[at + 3 * i + 1] - ref.value[at + 3 * i + 1];
+        sum += dx * dx + dy * dy;
+      }
+      out.push_back(std::sqrt(sum / static_cast<double>(n)) / s.radius_m);
     }
-    return {std::sqrt(sum / static_cast<double>(n)) / s.radius_m};
+    return out;
   }
   return {std::abs(x.value[0] - ref.value[0]) / s.closed_accel};
 }
@@ -237,6 +275,8 @@ std::vector<double> errors(Problem p, const Setup& s, const Sample& x, const Sam
 // problem, so --quick runs a subset of it.
 bool runs_on(Problem p, const IntegratorCase& c, bool quick) {
   const bool all_events = c.choice.events == EventMode::all;
+  if (p == Problem::packing_undamped)
+    return all_events && (!quick || c.label == "classic-rk4+all" || c.label == "DORMAND_PRINCE_7_4_5+all");
   if (p != Problem::packing) return !all_events;
   return !quick || c.central_difference || c.label == "classic-rk4" || c.label == "classic-rk4+events" ||
          c.label == "DORMAND_PRINCE_7_4_5" || c.label == "classic-rk4+all" ||
@@ -264,6 +304,7 @@ std::vector<std::string> figure_labels() {
 void encode_sample(CheckpointWriter& w, const Sample& x) {
   w.f64(x.dt_s);
   w.u64(static_cast<std::uint64_t>(x.rhs));
+  w.u64(static_cast<std::uint64_t>(x.unlocated));
   w.doubles(x.value);
   w.text(x.failure);
 }
@@ -272,6 +313,7 @@ Sample decode_sample(CheckpointReader& r) {
   Sample x;
   x.dt_s = r.f64();
   x.rhs = static_cast<long>(r.u64());
+  x.unlocated = static_cast<long>(r.u64());
   x.value = r.doubles();
   x.failure = r.text();
   return x;
@@ -285,15 +327,19 @@ int run_convergence(const StudyOptions& options) {
       kit::integrator_cases({EventMode::none, EventMode::contacts, EventMode::all});
   const int levels = options.quick ? 4 : 7;
   const int common_level = options.quick ? 2 : 2;  // dt = coarsest / 4
-  const double floor = 1e-11;
+  // The round-off floor below which no order is fitted: 1e-11 of the closed form or the reference; on the
+  // packings 1e-10, ten times their measured round-off (the order-8 table FEHLBERG_13_7_8+all stays at
+  // 1e-11 of the reference at every dt on the undamped packing).
+  const auto floor_of = [](Problem p) { return is_packing(p) ? 1e-10 : 1e-11; };
 
   // References (b, c): Dormand-Prince 5(4)7 with every event located at a quarter of the smallest dt.
   std::map<Problem, Setup> setups;
   for (Problem p : kProblems) build(p, setups[p]);
-  std::vector<Problem> ref_problems = {Problem::incline_rolling, Problem::incline_sliding, Problem::packing};
+  std::vector<Problem> ref_problems = {Problem::incline_rolling, Problem::incline_sliding, Problem::packing,
+                                       Problem::packing_undamped};
   if (queue::writes_outputs())
-    std::cout << "dem2d-study convergence: " << cases.size() << " integrators x 5 problems x " << levels
-              << " dt, output in " << out.string() << "\n"
+    std::cout << "dem2d-study convergence: " << cases.size() << " integrators x " << std::size(kProblems)
+              << " problems x " << levels << " dt, output in " << out.string() << "\n"
               << std::flush;
   StepperChoice ref_choice;
   ref_choice.integrator = "arkode";
@@ -375,16 +421,19 @@ int run_convergence(const StudyOptions& options) {
   // Raw CSV, per-series CSVs, table rows.
   std::ostringstream raw;
   raw.precision(12);
-  raw << "problem,integrator,formal_order,dt_s,rhs_evaluations,metric,error,failure\n";
+  raw << "problem,integrator,formal_order,dt_s,rhs_evaluations,unlocated_switches,metric,error,failure\n";
   std::ostringstream table;
   table << "| problem | metric | integrator | formal q | observed order | error at common dt | RHS evals at "
            "common dt |\n"
         << "|---|---|---|---|---|---|---|\n";
   std::ostringstream orders_csv;
   orders_csv << "problem,metric,integrator,formal_order,observed_order,error_at_common_dt,common_dt_s\n";
-  std::map<std::string, double> order_of;  // "problem/metric/integrator"
+  std::map<std::string, double> order_of;                 // "problem/metric/integrator"
+  std::map<std::string, std::vector<long>> unlocated_of;  // "problem/integrator": per dt level
   for (const Job& job : jobs) {
     const IntegratorCase& ic = cases[job.integrator];
+    for (const Sample& x : job.samples)
+      unlocated_of[problem_name(job.p) + "/" + ic.label].push_back(x.unlocated);
     const std::vector<std::string> metrics = metric_names(job.p);
     std::vector<std::vector<double>> err(metrics.size());
     std::vector<double> dts;
@@ -394,7 +443,8 @@ int run_convergence(const StudyOptions& options) {
       for (std::size_t m = 0; m < metrics.size(); ++m) {
         err[m].push_back(e[m]);
         raw << problem_name(job.p) << "," << ic.label << "," << ic.formal_order << "," << x.dt_s << ","
-            << x.rhs << "," << metrics[m] << "," << e[m] << ",\"" << x.failure.substr(0, 80) << "\"\n";
+            << x.rhs << "," << x.unlocated << "," << metrics[m] << "," << e[m] << ",\""
+            << x.failure.substr(0, 80) << "\"\n";
       }
     }
     for (std::size_t m = 0; m < metrics.size(); ++m) {
@@ -406,7 +456,7 @@ int run_convergence(const StudyOptions& options) {
           s << dts[l] << "," << job.samples[l].rhs << "," << err[m][l] << "\n";
       kit::write_file(out / "series" / (problem_name(job.p) + "_" + metrics[m] + "_" + ic.label + ".csv"),
                       s.str());
-      const double q = kit::observed_order(dts, err[m], floor, 3);
+      const double q = kit::observed_order(dts, err[m], floor_of(job.p), 3);
       order_of[problem_name(job.p) + "/" + metrics[m] + "/" + ic.label] = q;
       const double ec = err[m][static_cast<std::size_t>(common_level)];
       table << "| " << problem_name(job.p) << " | " << metrics[m] << " | " << ic.label << " | "
@@ -454,6 +504,13 @@ int run_convergence(const StudyOptions& options) {
     }
     return n ? s / n : std::nan("");
   };
+  auto unlocated = [&](const std::string& key) {
+    const auto it = unlocated_of.find(key);
+    if (it == unlocated_of.end()) return std::string("not run");
+    std::string list;
+    for (const long u : it->second) list += (list.empty() ? "" : ", ") + std::to_string(u);
+    return list;
+  };
   std::size_t failed_runs = 0, failed_event_runs = 0, total_runs = 0;
   for (const Job& job : jobs)
     for (const Sample& x : job.samples) {
@@ -485,7 +542,9 @@ int run_convergence(const StudyOptions& options) {
         "dt = 0.03 s / (120 * 2^k). References for (b), (c): ARKODE_DORMAND_PRINCE_7_4_5 with every event "
         "located (arkode.events = all) at dt_min / 4. Events: '+events' contacts, '+all' every switch (the "
         "packing only). "
-        "Observed order = least-squares slope over the 3 finest dt with error > 1e-11. Common dt = coarsest "
+        "Observed order = least-squares slope over the 3 finest dt with error > 1e-11 (the packings: 1e-10, "
+        "ten "
+        "times their round-off). Common dt = coarsest "
         "/ 4. "
         "Closed-form error of the (b) references: rolling "
      << kit::sci(std::abs(refs[Problem::incline_rolling].value[0] -
@@ -526,7 +585,24 @@ int run_convergence(const StudyOptions& options) {
      << q("c_packing/final_position/DORMAND_PRINCE_7_4_5+all") << ", Verner "
      << q("c_packing/final_position/VERNER_8_5_6+all") << "; mean over the tables of formal order >= 3 "
      << kit::fixed(mean_order("c_packing/final_position/", EventMode::all), 2)
-     << ". Failed runs: " << failed_runs << " of " << total_runs << " (" << failed_event_runs
+     << ". Unlocated switches (of a kind that is located, taken at a step's end because its margin was "
+        "already <= 0 where the step began) of classic-rk4+all, coarsest to finest dt: "
+     << unlocated("c_packing/classic-rk4+all") << "; Dormand-Prince+all "
+     << unlocated("c_packing/DORMAND_PRINCE_7_4_5+all")
+     << ". At t = 0.0125 s (early_position, before the first of them): classic-rk4+all "
+     << q("c_packing/early_position/classic-rk4+all") << ", Dormand-Prince+all "
+     << q("c_packing/early_position/DORMAND_PRINCE_7_4_5+all") << ", Verner+all "
+     << q("c_packing/early_position/VERNER_8_5_6+all") << " (classic-rk4+events "
+     << q("c_packing/early_position/classic-rk4+events") << ", classic-rk4 "
+     << q("c_packing/early_position/classic-rk4")
+     << "). The same packing without the normal dashpot "
+        "(c_packing_undamped, zeta_n = 0, +all only): unlocated switches of classic-rk4+all "
+     << unlocated("c_packing_undamped/classic-rk4+all") << "; orders at the end: classic-rk4 "
+     << q("c_packing_undamped/final_position/classic-rk4+all") << ", Dormand-Prince "
+     << q("c_packing_undamped/final_position/DORMAND_PRINCE_7_4_5+all") << "; at 0.0125 s: classic-rk4 "
+     << q("c_packing_undamped/early_position/classic-rk4+all") << ", Dormand-Prince "
+     << q("c_packing_undamped/early_position/DORMAND_PRINCE_7_4_5+all") << ". Failed runs: " << failed_runs
+     << " of " << total_runs << " (" << failed_event_runs
      << " of them with events). With events, tables short of their formal order by more "
         "than 0.5 on the damped impact (restitution; '-' orders, at the round-off floor, not counted): "
      << (short_of_formal.empty() ? std::string("none") : short_of_formal)

@@ -265,7 +265,7 @@ TEST(Sweep, MpiRunGivesTheSerialBytes) {
   fs::remove_all(dir);
 }
 
-// The convergence study split into its 663 --quick cases: the same bytes on two ranks as on one.
+// The convergence study split into its 680 --quick cases: the same bytes on two ranks as on one.
 TEST(Studies, ConvergenceQuickOnTwoRanksGivesTheSerialBytes) {
   const fs::path dir = temp_dir("dem2d_study", "mpi");
   fs::create_directories(dir);
