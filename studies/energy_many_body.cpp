@@ -17,8 +17,12 @@
 // 0.1 s each at dt = 0.2, 0.1, 0.05 and 0.025 of the critical step (critical_time_step.hpp), under central
 // difference (extrapolated and lagged dashpot) and every ERK table with events off and with contact events.
 // Closure: max over 40 rows of |energy_error|, over the turnover at the end (energy_turnover()). Observed
-// ledger order: least-squares slope of log closure against log dt over the levels whose closure is above
-// 1e-13 (round-off of sums of a few hundred terms of the order of the turnover).
+// ledger order: least-squares slope of log closure against log dt over the levels whose closure stands
+// at least 10 times above the scene's round-off floor, estimated from the run (round_off_floor()), and
+// the slope between the two finest of those levels. Verner 8(5)6 with contact events is pre-asymptotic
+// at the coarse end (pairwise orders rising from 5.0 to 5.7 on the gas), and a level finer than 0.025 of
+// the critical step is at the floor already (measured at 0.0125: 3.1e-14 for Verner, 2.9e-14 for
+// Fehlberg 13), so its sixth order cannot be seen further down in double precision.
 // The long run: 20,000 steps of the gas at 0.1 of the critical step (2.1 s of flight and collisions),
 // classic-rk4 with and without contact events, central difference. Adaptive Dormand-Prince 5(4) at rtol
 // 1e-6 over 0.1 s with each event mode, against central difference's wall time.
@@ -128,15 +132,37 @@ bool figure_case(const std::string& label) {
   return false;
 }
 
-// Least-squares slope of log closure against log dt over the levels above the round-off floor.
-double ledger_order(const std::vector<Sample>& samples) {
+// The ledger order over the levels whose closure is above threshold: the least-squares slope of log
+// closure against log dt over all of them, and the slope between the two finest (the asymptotic end).
+struct LedgerOrder {
+  double fitted = std::nan(""), finest_pair = std::nan("");
+};
+LedgerOrder ledger_order(const std::vector<Sample>& samples, double threshold) {
   std::vector<double> dt, closure;
   for (const Sample& s : samples) {
     dt.push_back(s.dt_s);
     closure.push_back(s.closure);
   }
-  return kit::loglog_slope(dt, closure, 1e-13);
+  return {kit::loglog_slope(dt, closure, threshold), kit::observed_order(dt, closure, threshold, 2)};
 }
+
+// The round-off floor of a scene's closure, estimated from the run: the largest closure of the order-8
+// table FEHLBERG_13_7_8 with contact events over every level but the coarsest, where its truncation error
+// is far below round-off and the closure no longer falls with dt (measured on the 400-disc gas: 1.2e-14,
+// 1.7e-14, 3.2e-14 at 0.1, 0.05, 0.025 of the critical step). NaN if that table did not run (--quick).
+constexpr const char* kFloorTable = "FEHLBERG_13_7_8+events";
+double round_off_floor(const std::vector<Sample>& order8) {
+  double floor = std::nan("");
+  for (std::size_t l = 1; l < order8.size(); ++l)
+    if (std::isfinite(order8[l].closure))
+      floor = std::isfinite(floor) ? std::max(floor, order8[l].closure) : order8[l].closure;
+  return floor;
+}
+// Orders are fitted only where the closure stands at least this many times above the round-off floor.
+constexpr double kAboveRoundOff = 10.0;
+// Without an estimate (--quick): a fixed threshold, 1e-13 (round-off of sums of a few hundred terms of
+// the order of the turnover).
+constexpr double kFixedThreshold = 1e-13;
 
 }  // namespace
 
@@ -252,7 +278,17 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
       panel[2 * s + p].log_x = panel[2 * s + p].log_y = true;
     }
   }
-  std::map<std::string, double> order_of, closure_at;  // "scene/label"
+  std::map<std::string, double> closure_at;  // "scene/label"
+  std::map<std::string, LedgerOrder> order_of;
+  // The round-off floor of each scene and the threshold above which orders are fitted.
+  std::map<GasKind, double> floor_of, threshold_of;
+  for (GasKind s : scenes) {
+    floor_of[s] = std::nan("");
+    for (const Job& job : jobs)
+      if (job.scene == s && cases[job.integrator].label == kFloorTable)
+        floor_of[s] = round_off_floor(job.samples);
+    threshold_of[s] = std::isfinite(floor_of[s]) ? kAboveRoundOff * floor_of[s] : kFixedThreshold;
+  }
   for (const Job& job : jobs) {
     const kit::IntegratorCase& ic = cases[job.integrator];
     const std::string key = std::string(scene_name(job.scene)) + "/" + ic.label;
@@ -267,7 +303,7 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
       if (x.failure.empty() && x.closure > 0.0) series << x.dt_s << "," << x.rhs << "," << x.closure << "\n";
       if (factors[l] == 0.1) closure_at[key] = x.closure;
     }
-    order_of[key] = ledger_order(job.samples);
+    order_of[key] = ledger_order(job.samples, threshold_of[job.scene]);
     const std::string path =
         (out / "series" / ("many_" + std::string(scene_name(job.scene)) + "_" + ic.label + ".csv")).string();
     kit::write_file(path, series.str());
@@ -322,7 +358,16 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   // The summary section.
   const auto order = [&](const std::string& key) {
     const auto it = order_of.find(key);
-    return it == order_of.end() ? std::string("-") : kit::fixed(it->second, 2);
+    return it == order_of.end() ? std::string("-") : kit::fixed(it->second.fitted, 2);
+  };
+  const auto pair_order = [&](const std::string& key) {
+    const auto it = order_of.find(key);
+    return it == order_of.end() ? std::string("-") : kit::fixed(it->second.finest_pair, 2);
+  };
+  const auto floor_text = [&](GasKind s) {
+    return std::isfinite(floor_of[s])
+               ? kit::sci(floor_of[s]) + " (fit above " + kit::sci(threshold_of[s]) + ")"
+               : std::string("not estimated (fit above ") + kit::sci(kFixedThreshold) + ")";
   };
   const auto closure = [&](const std::string& key) {
     const auto it = closure_at.find(key);
@@ -333,21 +378,27 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   for (std::size_t l = 0; l < factors.size(); ++l) md << (l ? ", " : "") << factors[l];
   md << " of the critical step (gas " << kit::sci(dt_crit[GasKind::frictional_gas], 3) << " s, bed "
      << kit::sci(dt_crit[GasKind::settling_bed], 3)
-     << " s); closure = max |energy_error| / turnover; order: least-squares slope over the levels above "
-        "1e-13. "
-        "'+events': contact events.\n\n";
+     << " s); closure = max |energy_error| / turnover; '+events': contact events. Order: least-squares "
+        "slope of log closure against log dt over the levels whose closure is at least "
+     << kit::fixed(kAboveRoundOff, 0)
+     << " times the round-off floor, and the slope between the two finest of them (finest pair). Round-off "
+        "floor, estimated from the run as the largest closure of "
+     << kFloorTable << " over every level but the coarsest (its truncation error is far below it there): gas "
+     << floor_text(GasKind::frictional_gas) << ", bed " << floor_text(GasKind::settling_bed) << ".\n\n";
   md << "Without contact events the closure is bounded by about N_onsets kn (v dt)^2 / 6 / turnover at 0.1 "
         "of the "
         "critical step (N_onsets from classic-rk4+events, v the rms speed at the start): gas "
      << kit::sci(bound["gas"]) << ", bed " << kit::sci(bound["bed"]) << "; measured for classic-rk4: gas "
      << closure("gas/classic-rk4") << ", bed " << closure("bed/classic-rk4") << "; central difference: gas "
      << closure("gas/cd-extrapolated") << ", bed " << closure("bed/cd-extrapolated") << ".\n\n";
-  md << "| integrator | q | gas order | gas closure at 0.1 dt_crit | bed order | bed closure at 0.1 dt_crit "
-        "|\n"
-        "|---|---|---|---|---|---|\n";
+  md << "| integrator | q | gas order | gas finest pair | gas closure at 0.1 dt_crit | bed order | bed "
+        "finest "
+        "pair | bed closure at 0.1 dt_crit |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (const kit::IntegratorCase& ic : cases)
     md << "| " << ic.label << " | " << ic.formal_order << " | " << order("gas/" + ic.label) << " | "
-       << closure("gas/" + ic.label) << " | " << order("bed/" + ic.label) << " | "
+       << pair_order("gas/" + ic.label) << " | " << closure("gas/" + ic.label) << " | "
+       << order("bed/" + ic.label) << " | " << pair_order("bed/" + ic.label) << " | "
        << closure("bed/" + ic.label) << " |\n";
   md << "\nLong run, " << long_steps
      << " steps of the gas at 0.1 of the critical step, and adaptive "
