@@ -20,6 +20,35 @@
 namespace dem2d {
 namespace {
 
+// The common scene (above), without bodies: r, v_t, v_n, m and t_c, and the stepper's choice.
+struct Common {
+  testing::SceneBuilder sb;
+  double r = 0.05, v_t = 1.0, v_n = 0.1, mass = 0.0, t_c = 0.0, mu = 0.0;
+  StepperChoice choice;
+  Common() {
+    Material& m = sb.scene.material;
+    m.normal_stiffness_n_m = 1e6;
+    m.shear_stiffness_n_m = 0.5e6;
+    m.normal_damping_ratio = 0.0;
+    m.shear_damping_ratio = -1.0;
+    m.shear_damping_n_s_m = 0.0;
+    m.friction_angle_deg = 20.0;
+    sb.scene.domain = {-50.0, 50.0, -50.0, 50.0};
+    sb.scene.gravity_m_s2 = {0.0, 0.0};
+    mass = m.density_kg_m3 * M_PI * r * r;
+    t_c = M_PI / std::sqrt(m.normal_stiffness_n_m / mass);
+    mu = std::tan(m.friction_angle_deg * M_PI / 180.0);
+    choice.integrator = "arkode";
+    choice.table = "classic-rk4";
+    choice.events = EventMode::all;
+    choice.dt_s = t_c / 40.0;
+  }
+  // Steps until 1.5 t_c after the first contact at t_on: in free flight after it.
+  std::uint64_t steps(double t_on) const {
+    return static_cast<std::uint64_t>(std::ceil((t_on + 1.5 * t_c) / choice.dt_s));
+  }
+};
+
 // 1. A disc meets a fixed floor with velocity (v_t, -v_n) = (1, -0.1) m/s and no spin. The normal motion
 //    does not depend on the tangential one (the floor's normal is fixed): delta = (v_n / w) sin(w t), and
 //    the normal impulse is J_n = 2 m v_n (docs/verification.md sec. 1, e = 1). The trial shear force grows
@@ -32,34 +61,17 @@ namespace {
 //    this dt for classic-rk4 (the convergence study, (a)); measured 3e-8 and 7e-8 here. We require v_t' to
 //    1e-5 of the change 2 mu v_n, v_n' to 1e-5 of v_n, and no unlocated switch.
 TEST(ArkodeOnsetSlip, ObliqueImpactSlidesFromTheOnsetAndLeavesAtTheClosedFormVelocity) {
-  testing::SceneBuilder sb;
-  Material& m = sb.scene.material;
-  m.normal_stiffness_n_m = 1e6;
-  m.shear_stiffness_n_m = 0.5e6;
-  m.normal_damping_ratio = 0.0;
-  m.shear_damping_ratio = -1.0;
-  m.shear_damping_n_s_m = 0.0;
-  m.friction_angle_deg = 20.0;
-  sb.scene.domain = {-50.0, 50.0, -50.0, 50.0};
-  sb.scene.gravity_m_s2 = {0.0, 0.0};
-  const double thick = 0.02, r = 0.05, v_t = 1.0, v_n = 0.1;
-  sb.fixed_segment({-40.0, 0.0}, {40.0, 0.0}, thick);
-  const double mass = m.density_kg_m3 * M_PI * r * r;
-  const double w = std::sqrt(m.normal_stiffness_n_m / mass), t_c = M_PI / w;
-  // First contact at t_on = 0.3 t_c, inside a step; the run ends in free flight after the bounce.
-  const double t_on = 0.3 * t_c;
-  const std::size_t disc = sb.disc({0.0, 0.5 * thick + r + v_n * t_on}, r, {v_t, -v_n});
-  sb.finalize();
-  const double mu = std::tan(m.friction_angle_deg * M_PI / 180.0);
-
-  StepperChoice c;
-  c.integrator = "arkode";
-  c.table = "classic-rk4";
-  c.events = EventMode::all;
-  c.dt_s = t_c / 40.0;
-  ArkodeStepper st(sb.scene, sb.state(), c);
-  st.advance_to(static_cast<std::uint64_t>(std::ceil((t_on + 1.5 * t_c) / c.dt_s)));
+  Common k;
+  const double thick = 0.02;
+  k.sb.fixed_segment({-40.0, 0.0}, {40.0, 0.0}, thick);
+  // First contact at t_on = 0.3 t_c, inside a step.
+  const double t_on = 0.3 * k.t_c;
+  const std::size_t disc = k.sb.disc({0.0, 0.5 * thick + k.r + k.v_n * t_on}, k.r, {k.v_t, -k.v_n});
+  k.sb.finalize();
+  ArkodeStepper st(k.sb.scene, k.sb.state(), k.choice);
+  st.advance_to(k.steps(t_on));
   const Vec2 v = st.synchronized_state().view().v(disc);
+  const double v_t = k.v_t, v_n = k.v_n, mu = k.mu;
   const double change = 2.0 * mu * v_n;
   std::printf("oblique impact: v_t' error %.2e of 2 mu v_n, v_n' error %.2e of v_n; %s\n",
               (v_t - v.x) / change - 1.0, v.y / v_n - 1.0, st.statistics().c_str());
@@ -81,31 +93,14 @@ TEST(ArkodeOnsetSlip, ObliqueImpactSlidesFromTheOnsetAndLeavesAtTheClosedFormVel
 //    require no unlocated switch and a closure within 1e-7 of the turnover at each phase.
 TEST(ArkodeOnsetSlip, DiscOnDiscLedgerClosesWhenTheOnsetIsRedoneAtOnce) {
   for (const double phase : {0.124, 0.3, 0.316}) {
-    testing::SceneBuilder sb;
-    Material& m = sb.scene.material;
-    m.normal_stiffness_n_m = 1e6;
-    m.shear_stiffness_n_m = 0.5e6;
-    m.normal_damping_ratio = 0.0;
-    m.shear_damping_ratio = -1.0;
-    m.shear_damping_n_s_m = 0.0;
-    m.friction_angle_deg = 20.0;
-    sb.scene.domain = {-50.0, 50.0, -50.0, 50.0};
-    sb.scene.gravity_m_s2 = {0.0, 0.0};
-    const double r = 0.05, v_t = 1.0, v_n = 0.1;
-    const double mass = m.density_kg_m3 * M_PI * r * r;
-    const double t_c = M_PI / std::sqrt(m.normal_stiffness_n_m / mass);
-    const double t_on = phase * t_c;
-    sb.disc({0.0, 0.0}, r);
-    sb.disc({0.0, 2.0 * r + v_n * t_on}, r, {v_t, -v_n});
-    sb.finalize();
-    StepperChoice c;
-    c.integrator = "arkode";
-    c.table = "classic-rk4";
-    c.events = EventMode::all;
-    c.dt_s = t_c / 40.0;
-    ArkodeStepper st(sb.scene, sb.state(), c);
+    Common k;
+    const double t_on = phase * k.t_c;
+    k.sb.disc({0.0, 0.0}, k.r);
+    k.sb.disc({0.0, 2.0 * k.r + k.v_n * t_on}, k.r, {k.v_t, -k.v_n});
+    k.sb.finalize();
+    ArkodeStepper st(k.sb.scene, k.sb.state(), k.choice);
     const LedgerRow row0 = st.row();
-    st.advance_to(static_cast<std::uint64_t>(std::ceil((t_on + 1.5 * t_c) / c.dt_s)));
+    st.advance_to(k.steps(t_on));
     const double closure = std::abs(st.row().energy_error_j) / energy_turnover(st.row(), row0);
     std::printf("disc on disc, onset at %.3f t_c: closure %.2e of turnover; %s\n", phase, closure,
                 st.statistics().c_str());
