@@ -182,8 +182,8 @@ struct ArkodeStepper::Impl {
   // without events (counted as unlocated). Neither a switch of another kind at the same instant (an onset
   // whose new contact sticks and then slips at once, or one undone and redone by the overlap's round-off)
   // nor the contact switch itself is taken off: a contact switched at a step's end instead of its root
-  // leaves an error of second order in dt (measured on the convergence study's undamped packing: its
-  // unlocated onset held every table at order 2).
+  // leaves an error of second order in dt (one such onset per run holds every table at order 2 on the
+  // convergence study's undamped packing).
   static constexpr double kChatterWindow = 1e-9;
   std::vector<double> last_event_t, chatter_until;
   std::vector<std::uint8_t> chatter_bits, last_event_bits;  // last_event_bits: the kinds last located

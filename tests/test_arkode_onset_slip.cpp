@@ -88,8 +88,8 @@ TEST(ArkodeOnsetSlip, ObliqueImpactSlidesFromTheOnsetAndLeavesAtTheClosedFormVel
 //    at the same instant (delta reads <= 0 there) and the next evaluation redoes it: onset, separation and
 //    onset again within 1e-17 s. If the contact switch were taken off the search as chatter, the second
 //    onset would be made at the end of its step, overlapped by up to v_n dt, and its spring energy
-//    kn (v_n dt)^2 / 2 would go unbooked: measured 2.5e-6 to 1.9e-5 of the turnover at the three phases
-//    below when that happened. Located, the closure is the integration's: measured 2e-10 to 1.7e-9. We
+//    kn (v_n dt)^2 / 2 would go unbooked: 2.5e-6 to 1.9e-5 of the turnover at the three phases below,
+//    measured with that switch taken off. Located, the closure is the integration's: 2e-10 to 1.7e-9. We
 //    require no unlocated switch and a closure within 1e-7 of the turnover at each phase.
 TEST(ArkodeOnsetSlip, DiscOnDiscLedgerClosesWhenTheOnsetIsRedoneAtOnce) {
   for (const double phase : {0.124, 0.3, 0.316}) {
