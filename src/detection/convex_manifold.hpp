@@ -13,9 +13,7 @@
 //      turns with the edge normal, so it is found by walking forward around B (O(nA + nB)).
 //   2. Reference face: the edge of the larger separation (A's on a tie); incident edge: of the two edges
 //      of the other core at its deepest vertex, the one whose normal is the more anti-parallel, or, while
-//      the cores are apart and that vertex lies beyond an end of the face, the one heading back over it, or,
-//      when the far end (cut to the slab) of just one of them is within reach of the face and neither is
-//      within L0 of the vertex, that one (convex_manifold.cpp).
+//      the cores are apart and that vertex lies beyond an end of the face, the one heading back over it.
 //   3. Clip: the incident edge is cut to the slab of the reference face (the two planes through its end
 //      vertices, normal to it). Each end of the cut edge is one manifold point, with separation measured
 //      along the reference normal n: overlap = rA + rB - (x - v_ref) . n.
@@ -44,8 +42,7 @@
 // Limits of two points. Two convex cores touch in one region, which two points bound, but a blunt vertex
 // (interior angle near 180 degrees) resting on a face can have both its edges within reach, and a face near
 // another's corner can touch both of that corner's faces: three touchings. The manifold holds two, and
-// where its choice of incident edge or reference face turns between them the second point jumps, and the
-// stored energy with it (the ledger's remaining error in loaded stone cells). Orbiting
+// where its choice of incident edge or reference face turns between them the second point jumps. Orbiting
 // random ballast stones about each other with the cores apart, 13 steps in 6 million did so at the
 // ballast's rounding (0.5 mm; 30 pairs), 35 in 1.2 million at four times it (tests/test_convex_manifold.cpp
 // holds 6 pairs to 1 in 100,000).
