@@ -553,60 +553,6 @@ TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
   EXPECT_LE(std::abs(work), 1e-6 * e_max);
 }
 
-// A blunt vertex p of B (interior angle 177 degrees) 0.5 mm deep on A's face, frictionless: its left edge
-// (8 mm, 2 degrees to the face) ends 0.28 mm above p, within reach, its right edge (60 mm, 1 degree) 1 mm
-// above it, out of reach. B is turned about p by 0 to 1 degree, through 0.5 degree where the two edges lie
-// equally steep (the anti-parallel choice turns there from the right edge to the left, and the left end's
-// spring, 0.3 mm deep, came in at once). The manifold keeps p and the left end throughout, so the stored
-// energy changes by minus the work of the forces on B (E_s + W held to 1e-4 of E_s, the trapezoid over 1e-5
-// rad steps; the jump was 0.3 of it).
-TEST(ConvexManifold, BluntVertexKeepsItsTouchingNeighbourAsItTurns) {
-  Pair p = Pair::frictionless();
-  p.add(rectangle(0.1, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0
-  const double deg = kPi / 180.0, lift = 2 * p.rounding_m - 5e-4;
-  const std::vector<Vec2> ring = {{0.0, 0.0},
-                                  {0.06 * std::cos(1.0 * deg), 0.06 * std::sin(1.0 * deg)},
-                                  {0.05, 0.03},
-                                  {-0.008, 0.03},
-                                  {-0.008 * std::cos(2.0 * deg), 0.008 * std::sin(2.0 * deg)}};
-  const std::size_t b = p.add(ring, {0.0, lift}, 0.0, {});
-  const Scene& scene = p.sb.finalize();
-  BodyStateArray s = p.sb.state();
-  const Vec2 pivot{0.0, lift}, arm0 = s.view().x(b) - pivot;
-  const ContactList list = wide_list(scene, s);
-  ForceWorkspace ws;
-  const auto sample = [&](double theta, double& energy, std::array<double, 3>& force,
-                          std::array<double, 3>& q) {
-    const Vec2 x = pivot + rotate(arm0, theta);
-    q = {x.x, x.y, theta};
-    for (std::size_t d = 0; d < 3; ++d) s.position()[3 * b + d] = q[d];
-    ForceRequest req;
-    ForceResult res;
-    evaluate_forces(scene, s.view(), list, req, ws, res);
-    energy = res.spring_energy_j;
-    for (std::size_t d = 0; d < 3; ++d) force[d] = res.generalized_force[3 * b + d];
-  };
-  double e_prev;
-  std::array<double, 3> f_prev, q_prev;
-  sample(0.0, e_prev, f_prev, q_prev);
-  const double e0 = e_prev;
-  double work = 0.0;
-  const int steps = 1745;  // 1e-5 rad each
-  for (int k = 1; k <= steps; ++k) {
-    double e;
-    std::array<double, 3> f, q;
-    sample(1e-5 * k, e, f, q);
-    double w = 0.0;
-    for (std::size_t d = 0; d < 3; ++d) w += 0.5 * (f_prev[d] + f[d]) * (q[d] - q_prev[d]);
-    EXPECT_LE(std::abs(e - e_prev + w), 1e-4 * e0) << "step " << k;
-    work += w;
-    e_prev = e;
-    f_prev = f;
-    q_prev = q;
-  }
-  EXPECT_LE(std::abs(e_prev - e0 + work), 1e-4 * e0);
-}
-
 // A corner of B on A's top face, B a square turned by 45 degrees about it: at exactly 45 degrees the two
 // edges at the corner are equally anti-parallel to A's face, and either side of it the incident edge is a
 // different one, so the corner is the lower end of the cut edge (slot 0) on one side and the upper end

@@ -188,32 +188,6 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
   const double t_deep = dot(p - v11, tangent);
   const bool beyond = best.separation_m > 0.0 && (t_deep < 0.0 || t_deep > length);
   int i21 = dot(inc.normals[before], n) <= dot(inc.normals[deep], n) ? before : deep;
-  if (!beyond && before != after && t_deep >= 0.0 && t_deep <= length) {
-    // A blunt vertex on a face can touch it three times (p and both its neighbours); the manifold keeps p
-    // and one more. When the far end (cut to the slab) of just one of p's edges is within reach of the face,
-    // that edge, provided neither edge's far end shares p's stiffness (its spacing L from p >= L0): the
-    // choice then changes where the point entering the manifold has no overlap and the one leaving it none
-    // either, so neither the stored energy nor the force jumps, or where a far end within reach comes
-    // within L0 of p (its energy then jumps; a short cut edge, rare). By the anti-parallel choice alone a
-    // vertex loaded on a face with one neighbour deep in contact and one far above swapped them, and back,
-    // many times a second, each time gaining or losing the deep one's energy. With both far ends within
-    // reach (three touchings) the anti-parallel choice stands, and the energy jumps where it turns.
-    const auto far_end = [&](Vec2 q, double& spacing_m) {  // the far end's separation, and L
-      const double t_q = dot(q - v11, tangent), s_q = dot(q - v11, n), s_deep = dot(p - v11, n);
-      const double f = t_q < 0.0      ? (0.0 - t_deep) / (t_q - t_deep)
-                       : t_q > length ? (length - t_deep) / (t_q - t_deep)
-                                      : 1.0;
-      const double dt = f * (t_q - t_deep), ds = f * (s_q - s_deep);
-      spacing_m = std::sqrt(dt * dt + ds * ds);
-      return s_deep + ds;
-    };
-    double l_before = 0.0, l_after = 0.0;
-    const double reach = r_ref + r_inc, l0_share = a.radius_m + b.radius_m;
-    const bool touch_before = far_end(inc.vertices[before], l_before) < reach;
-    const bool touch_after = far_end(inc.vertices[after], l_after) < reach;
-    if (touch_before != touch_after && l_before >= l0_share && l_after >= l0_share)
-      i21 = touch_before ? before : deep;
-  }
   if (beyond) {
     // Heading back: its other end lies strictly nearer the slab than p (if neither does, as for a face that
     // has slid off whole, the anti-parallel choice stands).
