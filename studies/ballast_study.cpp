@@ -183,6 +183,7 @@ Fabric contacts_and_chains(CentralDifference& stepper, std::size_t first_stone, 
                            const std::string& chains_csv) {
   const std::vector<ContactRecord> records = stepper.contacts();
   const BodyStateArray st = stepper.synchronized_state();
+  const BoundaryState box = stepper.boundary_state();
   struct Pair {
     double force = 0.0;
     Vec2 point_weighted;
@@ -218,6 +219,20 @@ Fabric contacts_and_chains(CentralDifference& stepper, std::size_t first_stone, 
     Vec2 from = is_stone(a) ? centre(a) : point;
     Vec2 to = (b_body && is_stone(b)) ? centre(b) : point;
     if (!is_stone(a)) from = point;
+    // A pair across a periodic side: the line to B's nearest image and the one from A's, each leaving
+    // the cell on its side, instead of one line across the whole cell.
+    Vec2 wrap;
+    for (int axis = 0; axis < 2; ++axis) {
+      if (!box.box.periodic(axis)) continue;
+      const double period = box.period_m(axis), d = axis == 0 ? to.x - from.x : to.y - from.y;
+      const double shift = -period * std::round(d / period);
+      (axis == 0 ? wrap.x : wrap.y) = shift;
+    }
+    if (wrap.x != 0.0 || wrap.y != 0.0) {
+      out << from.x << "," << from.y << "," << to.x + wrap.x << "," << to.y + wrap.y << "," << p.force
+          << "\n";
+      from = from - wrap;
+    }
     out << from.x << "," << from.y << "," << to.x << "," << to.y << "," << p.force << "\n";
     if (is_stone(a) && b_body && is_stone(b)) {
       ++f.stone_contacts;
