@@ -794,13 +794,14 @@ struct ArkodeStepper::Impl {
     return changed || switched;
   }
 
-  // The margins (kMarginsPerSlot per slot) of the groups event_heads at Y under the branches the step ran
-  // on, into out.
-  void margins_at(const double* Y, std::vector<double>& out) {
+  // The margins (kMarginsPerSlot per slot) of the groups event_heads at (time, Y) under the branches the
+  // step ran on, into out. With a live boundary they are those the pass's decision sees at that time: a
+  // pair across a periodic direction with B's nearest image (pair_image()), a moving wall or side where
+  // it stands at that time, moved linearly from the step's start at the rates held over the step.
+  void margins_at(double time, const double* Y, std::vector<double>& out) {
     out.resize(kMarginsPerSlot * k);
     evaluate_margins(scene, StateView{Y, Y + 3 * n, n}, list, branch.data(), Y + layout().shear(),
-                     event_heads, nullptr, margin_ws,
-                     out.data());  // no boundary: events are refused with a live one
+                     event_heads, boundary_at(time), margin_ws, out.data());
   }
 
   // Events (arkode_events.hpp): the switches that held at the start of the step (held) and have crossed at
@@ -834,8 +835,8 @@ struct ArkodeStepper::Impl {
     }
     if (!any && sign_candidates.empty()) return false;
     if (any) {
-      margins_at(y_prev.data(), margins_start);
-      margins_at(y_data.data(), margins_now);
+      margins_at(t_prev, y_prev.data(), margins_start);
+      margins_at(t, y_data.data(), margins_now);
     }
     // g = min over the candidate switches of m / m(t0) (arkode_events.hpp). A switch held although its
     // margin at t0 is not > 0 (a contact that has just stuck, just_stuck() of contact_branch.hpp: 0 there,
@@ -877,7 +878,7 @@ struct ArkodeStepper::Impl {
           t_prev, t, g_end,
           [&](double time) {
             interpolate(time);
-            if (any) margins_at(y_data.data(), interpolated);
+            if (any) margins_at(time, y_data.data(), interpolated);
             return g_of(interpolated, y_data.data());
           },
           tol);
@@ -889,7 +890,7 @@ struct ArkodeStepper::Impl {
       }
       const double before = t;
       retake_to(found.t_s);
-      if (any) margins_at(y_data.data(), interpolated);
+      if (any) margins_at(t, y_data.data(), interpolated);
       g_end = g_of(interpolated, y_data.data());
       if (g_end > 0.0 || pass == 2 || before - t <= 1e3 * tol) break;
     }
@@ -996,7 +997,7 @@ struct ArkodeStepper::Impl {
     event_heads.clear();
     for (std::size_t j = 0; j < k; j += list.slots[j].slot_count)
       event_heads.push_back(static_cast<std::uint32_t>(j));
-    margins_at(y_data.data(), margins_now);
+    margins_at(t, y_data.data(), margins_now);
     held.assign(k, 0);
     const std::uint8_t located = event_switches();
     for (std::size_t j = 0; j < k; ++j) {
@@ -1269,10 +1270,6 @@ ArkodeStepper::ArkodeStepper(const Scene& scene, const BodyStateArray& initial, 
   s.list.disc_rotation_counts = true;  // see ContactList::disc_rotation_counts
   s.boundary = BoundaryMotion(scene);
   s.live = has_live_boundary(scene);
-  if (s.live && choice.events != EventMode::none)
-    throw std::invalid_argument(std::string("arkode.events = ") + event_mode_name(choice.events) +
-                                " with a periodic direction or moving walls: the event search does not see "
-                                "periodic images or moving walls; set arkode.events = none");
   if (s.boundary.moves()) s.list.boundary_allowance_m = 0.5 * s.list.skin_m;
   check_periodic_cell(scene, scene.domain, s.list.skin_m + s.list.boundary_allowance_m);
   BodyStateArray start = initial;

@@ -50,7 +50,9 @@
 //      linearly from the step's start), and after the step the servo sets the next step's rates from the
 //      forces at the new state; when they change, ARKODE is reset at the same (t, y). Their power
 //      -sum_s G_s rate_s is in the external-work quadrature. Periodic centres are wrapped into the cell at
-//      every contact-list rebuild (4.). Events are refused with a periodic or moving boundary.
+//      every contact-list rebuild (4.). The event search sees the boundary as the pass does: the margins of
+//      a pair across a periodic direction are those of B's nearest image, those of a moving wall or cell
+//      side where it stands at the margin's time (its rates held over the step).
 //   4. If the body motion exceeds half the skin, the contact list is rebuilt, u_s and the branches are
 //      remapped by slot key (new slots start apart at 0), y is re-allocated at its new size, wrapped
 //      afresh, and handed to ERKStepResize (hscale 1, same time).

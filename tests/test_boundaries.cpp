@@ -20,9 +20,17 @@
 //    strain of a cell length L -> (1 - e) L the exact pressure is p = sqrt(3) kn e / (1 - e).
 // 5. The plain-disc kernel and its lanes compute the generic pass's arithmetic with a boundary too
 //    (periodic images, moving walls and cell, the boundary sums): the same bits.
+// 6. ARKODE's events through the boundary (arkode_events.hpp): the margins of the switches of a pair
+//    across a periodic direction are those of B's nearest image (pair_image(), as the force pass), and
+//    those of a moving wall or cell side where it stands at the margin's time. Translation invariance (2)
+//    holds under events too; a disc bouncing off a wall that moves at constant velocity u comes back, in
+//    the wall's frame, with its speed reversed (an undamped, frictionless spring): v_out = 2 u - v_in
+//    (Galilean invariance of the elastic bounce); the ledger of a periodic gas and of a servo cell closes
+//    with located contact events.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <string>
@@ -179,7 +187,8 @@ TEST(PeriodicGas, ConservesMomentumToRoundOffAndClosesItsLedger) {
 // with several list rebuilds and wraps in it. Friction 0.3: the shear spring sticks, then slides. The
 // same pair in an open box is the reference; tolerance 1e-9 of the velocities (the positions differ by
 // one period, so the sums round differently). A lone disc crossing keeps its velocity exactly.
-SceneBuilder crossing_pair(bool periodic) {
+// drift_m_s and x_centre_m (the pair's centre at the start) default to that scene.
+SceneBuilder crossing_pair(bool periodic, double drift_m_s = 1.0, double x_centre_m = 0.19) {
   SceneBuilder sb;
   sb.scene.gravity_m_s2 = {0.0, 0.0};
   sb.scene.domain = periodic ? Domain{0.0, 0.2, 0.0, 0.2} : Domain{-1.0, 1.0, 0.0, 0.2};
@@ -190,8 +199,8 @@ SceneBuilder crossing_pair(bool periodic) {
   m.friction_angle_deg = std::atan(0.3) * 180.0 / M_PI;
   m.normal_damping_ratio = 0.1;
   const double r = 0.01, d = 2.0 * r + 1e-4;
-  sb.disc({0.19 - 0.5 * d * 0.5, 0.1 - 0.5 * d * std::sqrt(3.0) / 2.0}, r, {1.0, 0.05});
-  sb.disc({0.19 + 0.5 * d * 0.5, 0.1 + 0.5 * d * std::sqrt(3.0) / 2.0}, r, {1.0, -0.05});
+  sb.disc({x_centre_m - 0.5 * d * 0.5, 0.1 - 0.5 * d * std::sqrt(3.0) / 2.0}, r, {drift_m_s, 0.05});
+  sb.disc({x_centre_m + 0.5 * d * 0.5, 0.1 + 0.5 * d * std::sqrt(3.0) / 2.0}, r, {drift_m_s, -0.05});
   sb.disc({0.05, 0.05}, 0.005, {-0.7, 0.0});  // alone: crosses at x = 0
   sb.finalize();
   return sb;
@@ -468,4 +477,133 @@ TEST(BoundaryPaths, DiscKernelAndLanesGiveTheGenericBitsWithImagesMovingSidesAnd
 }
 
 }  // namespace
+// ---------------------------------------------------------------------------------------------
+// 6. ARKODE's events through the boundary.
+// ---------------------------------------------------------------------------------------------
+
+StepperChoice arkode_with(EventMode events, double dt) {
+  StepperChoice choice;
+  choice.integrator = "arkode";
+  choice.dt_s = dt;
+  choice.events = events;
+  return choice;
+}
+
+// The crossing pair of PeriodicCrossing under ARKODE (classic RK4, dt = 2e-5 s, 1/1000 of the contact's
+// duration), with contact events and with every event (the pair sticks, then slides): the periodic run
+// matches the open box. Twice: as there (the pair drifts across the boundary during its contact, its onset
+// and separation on one side of it), and straddling the boundary at 0.2 m/s from its onset to its
+// separation, so that every event is located on the margins of B's image. Tolerance 1e-9 m/s, as there:
+// the events are located on margins computed from positions one period apart, which round differently (a
+// root moved by round-off, about 1e-16 s, changes the velocities far less).
+TEST(PeriodicCrossing, ArkodeEventsThroughTheBoundaryMatchTheOpenBox) {
+  for (const EventMode events : {EventMode::contacts, EventMode::all})
+    for (const bool straddling : {false, true}) {
+      const double drift = straddling ? 0.2 : 1.0, centre = straddling ? 0.198 : 0.19;
+      SceneBuilder periodic = crossing_pair(true, drift, centre), open = crossing_pair(false, drift, centre);
+      const StepperChoice choice = arkode_with(events, 2e-5);
+      ArkodeStepper ark(periodic.scene, periodic.state(), choice);
+      ArkodeStepper ref(open.scene, open.state(), choice);
+      const std::string what = std::string(event_mode_name(events)) + (straddling ? ", straddling" : "");
+      bool touched_across = false;
+      for (std::uint64_t k = 50; k <= 2000; k += 50) {
+        ark.advance_to(k);
+        ref.advance_to(k);
+        const BodyStateArray s = ark.synchronized_state(), q = ref.synchronized_state();
+        if (ark.row().contacts > 0)
+          touched_across = touched_across || std::abs(s.position()[3] - s.position()[0]) > 0.1;
+        EXPECT_EQ(ark.row().contacts, ref.row().contacts) << what << " step " << k;
+        for (int c : {0, 1, 2, 3, 4, 5})
+          EXPECT_NEAR(s.velocity()[c], q.velocity()[c], 1e-9) << what << " step " << k << " component " << c;
+      }
+      EXPECT_TRUE(touched_across) << what << ": the pair must be in contact across the boundary";
+      EXPECT_GT(std::abs(ark.synchronized_state().velocity()[1] - 0.05), 0.01) << what << ": it collided";
+      EXPECT_GE(ark.counters().events, 2) << what << ": the onset and separation were located";
+      EXPECT_EQ(ark.counters().events, ref.counters().events) << what;
+      if (events == EventMode::all) {
+        EXPECT_GE(ark.counters().events, 3) << "and a stick-slip switch";
+      }
+    }
+}
+
+// A disc (r = 10 mm) at v_in = -1 m/s onto the left wall moving at u = +0.2 m/s (walls.left.mode =
+// velocity), no gravity, frictionless, undamped, ARKODE with contact events, classic RK4 at dt = 1/500 of
+// the contact period: after the bounce v_out = 2 u - v_in = 1.4 m/s. Tolerance 1e-8 m/s: RK4's error over
+// the ~250 steps in contact, (omega dt)^5 / 120 = 8e-13 per step of the contact velocity, with margin for
+// the dense output at the two located events.
+TEST(MovingWall, ArkodeEventsBounceOffAMovingWallAsInItsFrame) {
+  const double u = 0.2, v_in = -1.0, r = 0.01, kn = 1e5;
+  SceneBuilder sb;
+  sb.scene.gravity_m_s2 = {0.0, 0.0};
+  sb.scene.domain = {0.0, 1.0, 0.0, 1.0};
+  sb.scene.material.normal_stiffness_n_m = kn;
+  sb.scene.material.shear_stiffness_n_m = 0.0;
+  sb.scene.material.friction_angle_deg = 0.0;
+  sb.scene.boundary.wall[0].mode = SideMode::velocity;
+  sb.scene.boundary.wall[0].inward_velocity_m_s = u;
+  sb.disc({0.05, 0.5}, r, {v_in, 0.0});
+  sb.finalize();
+  const double m = sb.scene.bodies[0].mass_kg;
+  const double period = 2.0 * M_PI * std::sqrt(m / kn);
+  ArkodeStepper ark(sb.scene, sb.state(), arkode_with(EventMode::contacts, period / 500.0));
+  // Contact at t = (0.05 - r) / (u - v_in) = 0.033 s, lasting half a period; run to twice that.
+  const double t_end = 2.0 * (0.05 - r) / (u - v_in) + period;
+  ark.advance_to(static_cast<std::uint64_t>(t_end / (period / 500.0)));
+  EXPECT_EQ(ark.row().contacts, 0u) << "the disc must have left the wall";
+  EXPECT_NEAR(ark.synchronized_state().velocity()[0], 2.0 * u - v_in, 1e-8);
+  EXPECT_EQ(ark.counters().events, 2) << "the onset and the separation, located";
+  std::printf("v_out %.15f, 2u - v_in %.15f\n", ark.synchronized_state().velocity()[0], 2.0 * u - v_in);
+}
+
+// The ledger of ARKODE with located contact events (classic RK4, fixed steps): the periodic gas of
+// PeriodicGas (88 discs, 10,000 steps at 0.005 of the contact period), and the same gas in a cell
+// servo-controlled to 2e4 Pa along both axes (gain 1e-4 1/(s Pa), at most 1 1/s: the gas's own stress is
+// far below the target, so the cell shortens at the cap, by about 18 %), whose stress power is booked in
+// external_work. With the onsets and separations located, the first-order error of PeriodicGas (the
+// dashpot's jump inside a step) is gone: each contact phase is a smooth piece, integrated by RK4 with an
+// energy error of order (omega dt)^4 of its stored energy, omega dt <= 2 pi 0.005 = 0.031 for the lightest
+// pair (dt is 0.005 of its period), (omega dt)^4 = 1e-6; the stored energies of all the contacts sum to
+// about the turnover (each collision stores at most its pair's kinetic energy), so the closure is bounded by
+// about 1e-6 of the turnover, the tolerance (measured 2e-10 to 6e-10: the constant is small and the errors
+// of the contacts have either sign). Without events the closure is first order (5e-5 of the turnover
+// here, measured). The servo cell's work must stand far above that tolerance (more than 1e-2 of the
+// turnover), so that the closure would fail without it.
+TEST(PeriodicGas, ArkodeLedgerClosesWithContactEvents) {
+  SceneBuilder sb = periodic_gas(88, false);
+  double m_min = 1e300;
+  for (const Body& body : sb.scene.bodies) m_min = std::min(m_min, body.mass_kg);
+  const double dt = 0.005 * 2.0 * M_PI * std::sqrt(0.5 * m_min / sb.scene.material.normal_stiffness_n_m);
+  for (const bool servo : {false, true}) {
+    if (servo) {
+      BoundaryControl& b = sb.scene.boundary;
+      for (CellControl& c : b.cell) {
+        c.mode = SideMode::servo;
+        c.target_stress_pa = 2e4;
+      }
+      b.cell_servo_gain_1_s_pa = 1e-4;
+      b.cell_max_strain_rate_1_s = 1.0;
+      sb.finalize();
+    }
+    for (const EventMode events : {EventMode::contacts, EventMode::all}) {
+      const std::string what = std::string(servo ? "servo cell, " : "fixed cell, ") + event_mode_name(events);
+      ArkodeStepper ark(sb.scene, sb.state(), arkode_with(events, dt));
+      const LedgerRow r0 = ark.row();
+      ark.advance_to(10000);
+      const LedgerRow r = ark.row();
+      const double closure = std::abs(r.energy_error_j) / turnover(r0, r);
+      std::printf("%s: closure %.2e of the turnover %.1f J, external work %.3f J, events %ld\n", what.c_str(),
+                  closure, turnover(r0, r), r.external_work_j, ark.counters().events);
+      EXPECT_LT(closure, 1e-6) << what;
+      EXPECT_GT(ark.counters().events, 100) << what << ": the contacts' onsets and separations";
+      EXPECT_GT(r.damping_j + r.slip_j, 0.1 * r0.kinetic_j) << what << ": the gas must dissipate";
+      if (!servo) {
+        EXPECT_EQ(r.external_work_j, 0.0) << what;
+        continue;
+      }
+      EXPECT_LT(ark.boundary_state().box.width_m(), 0.9 * 0.5) << what << ": the cell shortened";
+      EXPECT_GT(r.external_work_j, 1e-2 * turnover(r0, r)) << what << ": the cell's work is booked";
+    }
+  }
+}
+
 }  // namespace dem2d

@@ -547,24 +547,6 @@ void validate_boundary(const RunConfig& c) {
   if (d.periodic_y && c.gravity_m_s2.y != 0.0)
     refuse("gravity.y", c.gravity_m_s2.y,
            "0 when domain.periodic_y = true (a body's potential energy would jump by m g L as it wraps)");
-  // ARKODE's event search (arkode_events.hpp) evaluates the switch margins at fixed walls and between
-  // bodies seen directly: not through a periodic boundary, nor against a moving side.
-  if (c.integrator == "arkode" && c.arkode.events != "none") {
-    std::string culprit;
-    for (unsigned a = 0; a < 2 && culprit.empty(); ++a)
-      if (d.periodic(static_cast<int>(a))) culprit = std::string("domain.periodic_") + axes[a] + " = true";
-    for (unsigned w = 0; w < 4 && culprit.empty(); ++w)
-      if (d.has_wall(w) && b.wall[w].mode != SideMode::fixed)
-        culprit = std::string("walls.") + sides[w] +
-                  ".mode = " + (b.wall[w].mode == SideMode::servo ? "servo" : "velocity");
-    if (!culprit.empty())
-      throw InputError(
-          "arkode.events = " + c.arkode.events + " with " + culprit +
-          ": the events (contact onset and separation, stick and slip, dashpot and local damping "
-          "switches) are located on margins at fixed walls and between bodies seen directly, not "
-          "through a periodic boundary or against a moving wall (docs/boundaries.md); set "
-          "arkode.events = none, or use fixed walls there");
-  }
 }
 
 std::string text(double x) {
