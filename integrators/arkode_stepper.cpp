@@ -804,6 +804,83 @@ struct ArkodeStepper::Impl {
                      event_heads, boundary_at(time), margin_ws, out.data());
   }
 
+  // The rolling part's switches (arkode.events = all, scenes with rolling resistance): the yield of an
+  // elastic rolling spring and its return to elastic (part_rolling.hpp, rolling_margin()), located with the
+  // contacts' switches. Candidates are the slots in contact whose frozen rolling branch (rolling_mode) held
+  // at the start of the step (margin > 0) and which the end state decides otherwise; each margin is scaled
+  // by its value at the start. Their margins come from a pass of their own (rolling_pass()), so the
+  // adapter's cached evaluation is left as it is.
+  ForceWorkspace rolling_ws;
+  ForceResult rolling_res;
+  std::vector<std::uint32_t> rolling_candidates;
+  std::vector<double> rolling_scales;
+  std::uint32_t rolling_first = 0;  // the candidate of the smallest scaled margin at the last rolling_g()
+  bool locates_rolling() const {
+    return rolling && choice.events == EventMode::all && rolling_mode.size() == k;
+  }
+  // A pass at (time, Y) under the step's branches, its rolling branches frozen (rolling_mode) or, free, as
+  // the state decides them; with the normal forces and the rolling spring moments.
+  const ForceResult& rolling_pass(double time, const double* Y, bool free) {
+    ForceRequest req;
+    req.paths = choice.paths;
+    req.form = ShearForm::rate;
+    req.shear_displacement_m = Y + layout().shear();
+    req.rolling_angle_rad = Y + layout().rolling_angle();
+    req.branch = branch.data();
+    if (!free) req.rolling_mode = rolling_mode.data();
+    req.load_scale = load_scale(time);
+    req.boundary = boundary_at(time);
+    req.record_normal_force = true;
+    req.record_shear_force = true;
+    evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, rolling_ws, rolling_res);
+    ++own.force_evaluations;
+    return rolling_res;
+  }
+  // The margin of slot j's frozen rolling branch at Y, from a pass r at Y.
+  double rolling_margin_of(const ForceResult& r, const double* Y, std::size_t j) const {
+    const RollingSlot& rs = rolling_ws.model.rolling_slot[j];
+    const ContactKey& key = list.slots[j].key;
+    const double* omega = Y + 3 * n + 2;
+    const double w_r = key.is_wall() ? omega[3 * key.body_a] : omega[3 * key.body_a] - omega[3 * key.body_b];
+    return rolling_margin(rolling_mode[j] != 0, -rs.stiffness_n_m * Y[layout().rolling_angle() + j],
+                          rs.limit_m * std::max(r.normal_force_n[j], 0.0), w_r);
+  }
+  // After a step: the candidates (above). A rolling branch that the end state decides otherwise but that
+  // did not hold at the start switches at the end of the step, unlocated.
+  void collect_rolling_candidates() {
+    rolling_candidates.clear();
+    rolling_scales.clear();
+    if (!locates_rolling() || k == 0) return;
+    const ForceResult& end = rolling_pass(t, y_data.data(), true);
+    for (std::size_t j = 0; j < k; ++j)
+      if (end.rolling_yielded[j] != rolling_mode[j] && (branch[j] & kBranchContact) != 0 &&
+          (decision.next[j] & kBranchContact) != 0)
+        rolling_candidates.push_back(static_cast<std::uint32_t>(j));
+    if (rolling_candidates.empty()) return;
+    const ForceResult& start = rolling_pass(t_prev, y_prev.data(), false);
+    std::size_t kept = 0;
+    for (const std::uint32_t j : rolling_candidates) {
+      const double m0 = rolling_margin_of(start, y_prev.data(), j);
+      if (!(m0 > 0.0)) continue;
+      rolling_candidates[kept++] = j;
+      rolling_scales.push_back(m0);
+    }
+    if (kept < rolling_candidates.size()) ++own.unlocated;
+    rolling_candidates.resize(kept);
+  }
+  // min over the candidates of m_j(time) / m_j(t0) at (time, Y); 1 without candidates.
+  double rolling_g(double time, const double* Y) {
+    if (rolling_candidates.empty()) return 1.0;
+    const ForceResult& r = rolling_pass(time, Y, false);
+    double g = 1.0;
+    for (std::size_t i = 0; i < rolling_candidates.size(); ++i) {
+      const double gi = rolling_margin_of(r, Y, rolling_candidates[i]) / rolling_scales[i];
+      if (gi < g || i == 0) rolling_first = rolling_candidates[i];
+      g = std::min(g, gi);
+    }
+    return g;
+  }
+
   // Events (arkode_events.hpp): the switches that held at the start of the step (held) and have crossed at
   // its end (the decision's crossed). If there are any, the step is cut at the first crossing: y and t go
   // there on ARKODE's dense output and the decision is made again there. Returns whether it was cut.
@@ -833,7 +910,8 @@ struct ArkodeStepper::Impl {
         sign_scales.push_back(scale);
       }
     }
-    if (!any && sign_candidates.empty()) return false;
+    collect_rolling_candidates();
+    if (!any && sign_candidates.empty() && rolling_candidates.empty()) return false;
     if (any) {
       margins_at(t_prev, y_prev.data(), margins_start);
       margins_at(t, y_data.data(), margins_now);
@@ -864,7 +942,7 @@ struct ArkodeStepper::Impl {
         }
       return g;
     };
-    const double g1 = g_of(margins_now, y_data.data());
+    const double g1 = std::min(g_of(margins_now, y_data.data()), rolling_g(t, y_data.data()));
     if (!(g1 <= 0.0)) return false;  // crossed by the pass's arithmetic only within round-off: no event
     // The bracket to the resolution of t: a contact switched off a time e after its root, where the
     // dashpot still pushes (cn delta_dot), misses an impulse cn delta_dot e, so a bracket of 1e-10 of a
@@ -879,7 +957,7 @@ struct ArkodeStepper::Impl {
           [&](double time) {
             interpolate(time);
             if (any) margins_at(time, y_data.data(), interpolated);
-            return g_of(interpolated, y_data.data());
+            return std::min(g_of(interpolated, y_data.data()), rolling_g(time, y_data.data()));
           },
           tol);
       own.event_evaluations += found.evaluations;
@@ -891,7 +969,7 @@ struct ArkodeStepper::Impl {
       const double before = t;
       retake_to(found.t_s);
       if (any) margins_at(t, y_data.data(), interpolated);
-      g_end = g_of(interpolated, y_data.data());
+      g_end = std::min(g_of(interpolated, y_data.data()), rolling_g(t, y_data.data()));
       if (g_end > 0.0 || pass == 2 || before - t <= 1e3 * tol) break;
     }
     evaluate_decided(t, y_data.data(), false);
@@ -916,6 +994,11 @@ struct ArkodeStepper::Impl {
         chatter_until[j] = t + choice.dt_s;
       }
       last_event_t[j] = t;
+    }
+    // A rolling switch alone (one that a retake landed short of switches nothing, as above).
+    if (!counted && !sign_switch && !rolling_candidates.empty() && rolling_g(t, y_data.data()) <= 0.0) {
+      last_event = ArkodeEvent{t, rolling_first, kSwitchRolling};
+      ++own.events;
     }
     return true;
   }

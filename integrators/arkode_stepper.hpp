@@ -41,7 +41,8 @@
 //   2. Events (choice.events, arkode_events.hpp): the switches that held at the start of the step and
 //      have crossed at its end are candidates; the step is cut at the first crossing, found on ARKODE's
 //      dense output (degree q - 1, linear for first-order tables), and the decision is made there (with
-//      arkode.events = all the local damping's signs too: margin s_c v_c). So
+//      arkode.events = all the local damping's signs too: margin s_c v_c; and the rolling branches:
+//      rolling_margin() of part_rolling.hpp, from force passes of their own). So
 //      each step integrates a smooth piece, and the kinks of the located switches fall between steps. No
 //      step is retaken: the step that crossed integrated the old branch's smooth ODE, which is the true one
 //      up to the crossing, so its dense output there is as accurate as a step's.

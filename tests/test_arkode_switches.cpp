@@ -313,5 +313,111 @@ TEST(ArkodeSwitches, SlidingBlockOnTwoManifoldPointsStopsAtTheClosedFormDistance
   EXPECT_LT(closure, 1e-5);
 }
 
+// ---------------------------------------------------------------------------------------------
+// 6. The rolling spring's yield (part_rolling.hpp: Ai et al. 2011, model C) as a located event. The disc
+//    of 2 rests on the floor, frictionless (zero cap: no tangential force, so translation and rotation
+//    are apart), with rolling resistance mu_r = 0.1 (R* = r against the floor's flat face, k_r = 2.25 kn
+//    mu_r^2 r^2, no rolling dashpot), under a torque that ramps, M(t) = a t (through
+//    StepperChoice::load_scale). While the rolling spring is elastic, I theta'' = a t - k_r theta from rest
+//    (I = m r^2 / 2), so
+//      k_r theta = a (t - sin(Omega t) / Omega),   Omega = sqrt(k_r / I),
+//    and the spring yields where k_r theta reaches the limit mu_r r F_n, F_n = m g (the disc starts in
+//    normal equilibrium and the rotation does not change its overlap): at the root t_y of
+//    a (t - sin(Omega t) / Omega) = mu_r r m g (bisection), which the quasi-static t* = mu_r r m g / a
+//    approaches within 1 / Omega (|sin| <= 1): a is chosen so that Omega t* = 100, tolerance 1 / (Omega t*)
+//    of t*. The located yield differs from t_y by the integration error of the elastic phase (smooth, a
+//    smooth load, Omega dt = 0.01) and by the switch's band (the spring yields at (1 - 1e-9) of the limit,
+//    rolling_elastic(), so 1e-9 t_y earlier), and the search's bracket (16 ulp of t): we require 1e-8 t_y.
+//    It is the only event, and the spring stays yielded after it (the torque keeps growing).
+// ---------------------------------------------------------------------------------------------
+
+// The disc of 6 and 7: resting on the frictionless floor, rolling resistance mu_r = 0.1, no rolling
+// dashpot, spinning at omega0; its k_r, I and limit mu_r r m g.
+struct RollingFloor {
+  Floor f;
+  double k_r = 0.0, inertia = 0.0, omega = 0.0, limit = 0.0;
+  explicit RollingFloor(double omega0) {
+    build_floor(f, 0.0);
+    Material& m = f.sb.scene.material;
+    m.friction_angle_deg = 0.0;
+    m.rolling_friction = 0.1;
+    m.rolling_damping_ratio = 0.0;
+    f.sb.om[f.disc] = omega0;  // the initial spin
+    f.sb.finalize();
+    k_r = 2.25 * m.normal_stiffness_n_m * 0.01 * f.r * f.r;
+    inertia = f.sb.scene.bodies[f.disc].inertia_kg_m2;
+    omega = std::sqrt(k_r / inertia);
+    limit = 0.1 * f.r * f.mass * kG;
+  }
+};
+
+TEST(ArkodeSwitches, TorqueRampYieldsTheRollingSpringAtTheClosedFormTime) {
+  RollingFloor d(0.0);
+  Floor& f = d.f;
+  const double omega = d.omega, limit = d.limit;
+  const double t_star = 100.0 / omega;
+  const double a = limit / t_star;                    // N m/s
+  f.sb.scene.bodies[f.disc].external_torque_n_m = a;  // times load_scale(t) = t
+  double lo = 0.0, hi = 2.0 * t_star;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (a * (mid - std::sin(omega * mid) / omega) < limit ? lo : hi) = mid;
+  }
+  const double t_y = 0.5 * (lo + hi);
+  EXPECT_NEAR(t_y / t_star, 1.0, 1.0 / (omega * t_star)) << "quasi-static";
+  const double dt = 0.01 / omega;
+  for (const char* table : {"classic-rk4", "ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_VERNER_8_5_6"}) {
+    StepperChoice c = all_events(table, dt);
+    c.load_scale = &ramp_scale;
+    ArkodeStepper st(f.sb.scene, f.sb.state(), c);
+    st.advance_to(static_cast<std::uint64_t>(std::ceil(t_y / dt)) + 20);
+    const ArkodeEvent e = st.last_event();
+    std::printf(
+        "%s: the rolling spring yields at %.12f s, closed form %.12f s (quasi-static %.6f s), "
+        "relative %.2e\n",
+        table, e.t_s, t_y, t_star, (e.t_s - t_y) / t_y);
+    EXPECT_EQ(e.switches, kSwitchRolling) << table;
+    EXPECT_NEAR(e.t_s, t_y, 1e-8 * t_y) << table;
+    EXPECT_EQ(st.counters().events, 1) << table;
+    EXPECT_EQ(st.counters().unlocated, 0) << table;
+    EXPECT_GT(st.row().rolling_j, 0.0) << table << ": yielded, the plastic rotation dissipates";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. The rolling spring's return to elastic, located. The disc of 6 without a torque, launched spinning at
+//    omega0 on the spot. Elastic: theta = (omega0 / Omega) sin(Omega t), so the spring yields at t_y with
+//    sin(Omega t_y) = mu_r r m g Omega / (k_r omega0) (= 1/2 here), spinning at omega_y = omega0
+//    cos(Omega t_y). Yielded, the constant limit moment decelerates it, I omega' = -mu_r r m g, until the
+//    rotation turns, where the rolling spring unloads and is elastic again (rolling_elastic()):
+//      t_r = t_y + I omega_y / (mu_r r m g).
+//    The yielded phase integrates a constant moment (exact for every table of order >= 2), so t_r is
+//    located to the elastic phase's integration error (Omega t_y = pi / 6 at Omega dt = 0.01) and the
+//    switch's band (1e-9 t_y, as in 6): we require 1e-8 t_r. Two events (the yield and the return), the
+//    last one the return. (Elastic again, the spring swings back to the limit at the far side a quarter
+//    period later, where it would touch the limit again: the run stops before.)
+// ---------------------------------------------------------------------------------------------
+
+TEST(ArkodeSwitches, SpinningDiscsRollingSpringReturnsToElasticAtTheClosedFormTime) {
+  RollingFloor probe(0.0);
+  const double omega0 = 2.0 * probe.limit * probe.omega / probe.k_r;  // sin(Omega t_y) = 1/2
+  RollingFloor d(omega0);
+  const double t_y = std::asin(0.5) / d.omega;
+  const double omega_y = omega0 * std::cos(d.omega * t_y);
+  const double t_r = t_y + d.inertia * omega_y / d.limit;
+  const double dt = 0.01 / d.omega;
+  for (const char* table : {"classic-rk4", "ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_VERNER_8_5_6"}) {
+    ArkodeStepper st(d.f.sb.scene, d.f.sb.state(), all_events(table, dt));
+    st.advance_to(static_cast<std::uint64_t>(std::ceil(t_r / dt)) + 2);
+    const ArkodeEvent e = st.last_event();
+    std::printf("%s: the rolling spring is elastic again at %.12f s, closed form %.12f s, relative %.2e\n",
+                table, e.t_s, t_r, (e.t_s - t_r) / t_r);
+    EXPECT_EQ(e.switches, kSwitchRolling) << table;
+    EXPECT_NEAR(e.t_s, t_r, 1e-8 * t_r) << table;
+    EXPECT_EQ(st.counters().events, 2) << table << ": the yield and the return";
+    EXPECT_EQ(st.counters().unlocated, 0) << table;
+  }
+}
+
 }  // namespace
 }  // namespace dem2d

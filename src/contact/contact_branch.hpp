@@ -53,6 +53,9 @@ inline constexpr std::uint8_t kBranchNegative = 8;
 inline constexpr std::uint8_t kSwitchContact = 1;
 inline constexpr std::uint8_t kSwitchNormal = 2;
 inline constexpr std::uint8_t kSwitchTangential = 4;
+// The rolling part's branch (part_rolling.hpp, frozen by the ARKODE adapter as ForceRequest::rolling_mode):
+// its switch is located by the adapter (ArkodeEvent::switches), it has no margin of branch_margins.
+inline constexpr std::uint8_t kSwitchRolling = 8;
 // Margins per slot, in this order (a slot's margins are margins[3 k + i]).
 inline constexpr int kMarginsPerSlot = 3;
 

@@ -90,12 +90,23 @@ inline RollingLaw<double> rolling_law(const RollingSlot& s) {
 // loading, or beyond it, the spring is at the limit. (The rate form's spring sits on the limit after each
 // projection; there only the direction of the rotation decides, as the increment form's trial, which
 // holds this step's rotation, decides for it.)
+inline constexpr double kRollingLimitBand = 1e-9;  // relative: |M_k| within it of the limit is on it
 template <typename R>
 DEM2D_PART MaskOf<R> rolling_elastic(const R& trial_n_m, const R& limit_n_m, const R& rotation_rate_rad_s) {
   const R size = abs_of(trial_n_m);
-  const MaskOf<R> on_limit = both(size >= limit_n_m * (1.0 - 1e-9), size <= limit_n_m * (1.0 + 1e-9));
+  const MaskOf<R> on_limit =
+      both(size >= limit_n_m * (1.0 - kRollingLimitBand), size <= limit_n_m * (1.0 + kRollingLimitBand));
   const MaskOf<R> unloading = trial_n_m * rotation_rate_rad_s > 0.0;
   return either(both(size < limit_n_m, negated(on_limit)), both(on_limit, unloading));
+}
+
+// The margin of a rolling branch frozen over a step (ForceRequest::rolling_mode), positive while it holds
+// and <= 0 where rolling_elastic decides the other one, for locating its switch as an event: elastic, the
+// band's lower edge minus |M_k| (it yields where the trial moment reaches the limit, loading); at the
+// limit, -M_k w_r (it returns to elastic where the rotation turns to unload it: M_k w_r > 0).
+inline double rolling_margin(bool yielded, double trial_n_m, double limit_n_m, double rotation_rate_rad_s) {
+  return yielded ? -trial_n_m * rotation_rate_rad_s
+                 : limit_n_m * (1.0 - kRollingLimitBand) - std::abs(trial_n_m);
 }
 
 template <typename R>

@@ -192,9 +192,8 @@ const std::vector<ConfigKey>& config_keys() {
         {"arkode.max_step", "0", "s", "largest adaptive step; 0: no limit"},
         {"arkode.events", "none", "",
          "switches of the contact branches located as events (steps cut at them): none, contacts (onset and "
-         "separation) or all (also the normal clip, stick to slip and slip to stick); true = contacts, false "
-         "= "
-         "none (docs/integrators.md)"},
+         "separation) or all (also the normal clip, stick to slip, slip to stick, local damping's sign and "
+         "the rolling spring's yield and return); true = contacts, false = none (docs/integrators.md)"},
     };
     add_named_section_keys(k);
     return k;
