@@ -1034,6 +1034,13 @@ struct ArkodeStepper::Impl {
     std::vector<char> kept(k, 0);
     std::vector<std::uint8_t> fresh_branch(k_new, 0);  // a new slot starts apart
     if (rolling && rolling_mode.size() == k) remap_slots(rolling_mode, previous, std::uint8_t{0});
+    // The chatter guard follows its slots (a new slot has none).
+    if (choice.events != EventMode::none && chatter_until.size() == k) {
+      const double never = -std::numeric_limits<double>::infinity();
+      remap_slots(last_event_t, previous, never);
+      remap_slots(chatter_until, previous, never);
+      remap_slots(chatter_bits, previous, std::uint8_t{0});
+    }
     for (std::size_t j = 0; j < k_new; ++j)
       if (previous[j] >= 0) {
         const auto i = static_cast<std::size_t>(previous[j]);
@@ -1083,9 +1090,11 @@ struct ArkodeStepper::Impl {
     margins_at(t, y_data.data(), margins_now);
     held.assign(k, 0);
     const std::uint8_t located = event_switches();
+    const bool guarded = chatter_until.size() == k;
     for (std::size_t j = 0; j < k; ++j) {
       const double* m = margins_now.data() + kMarginsPerSlot * j;
       held[j] = margins_held(LawMargins<double>{m[0], m[1], m[2]}) & located;
+      if (guarded && t < chatter_until[j]) held[j] &= static_cast<std::uint8_t>(~chatter_bits[j]);
     }
   }
 
@@ -1513,6 +1522,10 @@ ArkodeCheckpoint ArkodeStepper::checkpoint() const {
   c.max_step_s = s.choice.max_step_s;
   c.boundary = s.boundary.at(s.t - s.boundary_t0);
   c.boundary_at_build = s.boundary.save().at_build;
+  c.last_event_t = s.last_event_t;
+  c.chatter_until = s.chatter_until;
+  c.chatter_bits = s.chatter_bits;
+  c.chattering = static_cast<std::uint64_t>(s.chattering);
   return c;
 }
 
@@ -1545,7 +1558,9 @@ std::string arkode_checkpoint_mismatch(const ArkodeCheckpoint& c, const Scene& s
                     "local_damping is 0)");
   else if (c.y.size() != ArkodeLayout{n, c.slots.size(), rolling, local}.size() ||
            c.branch.size() != c.slots.size() || c.reference_position.size() != 3 * n || !(c.skin_m > 0.0) ||
-           !std::isfinite(c.t_s))
+           !std::isfinite(c.t_s) || c.chatter_until.size() != c.last_event_t.size() ||
+           c.chatter_bits.size() != c.last_event_t.size() ||
+           (!c.last_event_t.empty() && c.last_event_t.size() != c.slots.size()))
     why << "its ARKODE state does not fit the scene";
   return why.str();
 }
@@ -1566,6 +1581,12 @@ void ArkodeStepper::restore(const ArkodeCheckpoint& c) {
   s.row = c.row;
   s.branch = c.branch;
   s.reset_chatter();
+  if (c.last_event_t.size() == s.k) {  // kept (else, an older checkpoint: the guard starts afresh)
+    s.last_event_t = c.last_event_t;
+    s.chatter_until = c.chatter_until;
+    s.chatter_bits = c.chatter_bits;
+  }
+  s.chattering = static_cast<long>(c.chattering);
   s.cache_valid = false;
   s.own = c.counters;
   s.base = c.counters;

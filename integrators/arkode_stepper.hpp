@@ -134,6 +134,13 @@ struct ArkodeCheckpoint {
   double max_step_s = 0.0;
   BoundaryState boundary;                     // the sides at t and their rates
   std::array<double, 4> boundary_at_build{};  // the sides at the last list build
+  // The event search's chatter guard, per slot (arkode_stepper.cpp): the time of its last located switch,
+  // until when its chattering switches stay off the search, and which; empty (a checkpoint written before
+  // it was kept): the guard starts afresh.
+  std::vector<double> last_event_t;
+  std::vector<double> chatter_until;
+  std::vector<std::uint8_t> chatter_bits;
+  std::uint64_t chattering = 0;  // slots taken off the search so far (statistics)
 };
 
 // Why a checkpoint does not fit a run of n bodies with these options ("" if it fits).

@@ -169,6 +169,10 @@ void encode_arkode(CheckpointWriter& w, const ArkodeCheckpoint& a) {
   w.f64(a.atol);
   w.f64(a.max_step_s);
   encode_boundary(w, {a.boundary, {}, a.boundary_at_build}, BoundarySums{});
+  w.doubles(a.last_event_t);
+  w.doubles(a.chatter_until);
+  w.doubles(std::vector<double>(a.chatter_bits.begin(), a.chatter_bits.end()));
+  w.u64(a.chattering);
 }
 
 ArkodeCheckpoint decode_arkode(CheckpointReader& r) {
@@ -208,6 +212,16 @@ ArkodeCheckpoint decode_arkode(CheckpointReader& r) {
   decode_boundary(r, boundary, unused);
   a.boundary = boundary.state;
   a.boundary_at_build = boundary.at_build;
+  if (r.version() >= kChatterGuardCheckpointVersion) {
+    a.last_event_t = r.doubles();
+    a.chatter_until = r.doubles();
+    for (const double b : r.doubles()) {
+      if (!(b >= 0.0 && b <= 255.0 && b == std::floor(b)))
+        throw InputError("the ARKODE chatter guard of the checkpoint is not bytes (a damaged checkpoint)");
+      a.chatter_bits.push_back(static_cast<std::uint8_t>(b));
+    }
+    a.chattering = r.u64();
+  }
   return a;
 }
 

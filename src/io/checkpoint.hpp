@@ -3,7 +3,7 @@
 //
 //   offset  size  field
 //   0       8     magic "DEM2DCKP"
-//   8       4     format version (kCheckpointVersion; versions 2 and 3 are still read, 1 refused by name)
+//   8       4     format version (kCheckpointVersion; versions 2 to 4 are still read, 1 refused by name)
 //   12      4     stepper kind: 0 central difference, 1 ARKODE (CheckpointKind; files written
 //                 before ARKODE checkpoints existed hold 0 here, so they still read as central difference)
 //   16      8     payload size P (bytes)
@@ -15,7 +15,10 @@
 // too short, has another magic or an unknown version, a payload size that does not match the file size,
 // or a checksum that does not match.
 //
-// Versions: 4 adds local damping's state (its cumulative dissipation in the ledger row and, under central
+// Versions: 5 adds, for ARKODE, the event search's chatter guard (per slot: the time of its last located
+// switch, until when its chattering switches stay off the search, and which), so that a restart under
+// events is the same run; 4 and earlier hold none, and are read with the guard starting afresh. 4 adds
+// local damping's state (its cumulative dissipation in the ledger row and, under central
 // difference, each body's damping force at the last step, which the next step's trapezoid takes); 3,
 // 2 and 1 hold none of it, and 3 and 2 are read as written (local damping 0) and refused for a scene with
 // local damping. 3 writes the contact history as a table of named fields (each part's, contact_history.hpp),
@@ -37,12 +40,13 @@
 
 namespace dem2d {
 
-inline constexpr std::uint32_t kCheckpointVersion = 4;
-// The oldest format read, the first with the named history table and the rolling terms, and the first
-// with local damping's state.
+inline constexpr std::uint32_t kCheckpointVersion = 5;
+// The oldest format read, the first with the named history table and the rolling terms, the first with
+// local damping's state, and the first with ARKODE's chatter guard.
 inline constexpr std::uint32_t kOldestCheckpointVersion = 2;
 inline constexpr std::uint32_t kNamedHistoryCheckpointVersion = 3;
 inline constexpr std::uint32_t kLocalDampingCheckpointVersion = 4;
+inline constexpr std::uint32_t kChatterGuardCheckpointVersion = 5;
 inline constexpr char kCheckpointMagic[9] = "DEM2DCKP";
 
 // Which stepper's payload a checkpoint holds (header offset 12).
