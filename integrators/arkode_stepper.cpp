@@ -174,19 +174,25 @@ struct ArkodeStepper::Impl {
   // Events: per slot, the switches (kSwitch* bits) that held at the start of the step being taken and that
   // choice.events locates (event_switches()).
   std::vector<std::uint8_t> held;
-  // Chatter (a Zeno sequence): a slot whose switch is located again within kChatterWindow dt of its last
-  // located switch, at the same state to round-off (a stick-to-slip switch whose slip power is
-  // 0 there to round-off, decided back to sticking by the next step's end, then located again, every
-  // 1e-16 s: measured on the 400-disc gas with every event), no longer has that switch located for the next
-  // dt (chatter_until): it switches at the end of its step, as without events (counted as unlocated).
+  // Chatter (a Zeno sequence): a slot whose tangential or normal-clip switch is located again within
+  // kChatterWindow dt of its last located switch of the same kind, at the same state to round-off (a
+  // stick-to-slip switch whose slip power is 0 there to round-off, decided back to sticking by the next
+  // step's end, then located again, every 1e-16 s: measured on the 400-disc gas with every event), no
+  // longer has that switch located for the next dt (chatter_until): it switches at the end of its step, as
+  // without events (counted as unlocated). Neither a switch of another kind at the same instant (an onset
+  // whose new contact sticks and then slips at once, or one undone and redone by the overlap's round-off)
+  // nor the contact switch itself is taken off: a contact switched at a step's end instead of its root
+  // leaves an error of second order in dt (one such onset per run holds every table at order 2 on the
+  // convergence study's undamped packing).
   static constexpr double kChatterWindow = 1e-9;
   std::vector<double> last_event_t, chatter_until;
-  std::vector<std::uint8_t> chatter_bits;
+  std::vector<std::uint8_t> chatter_bits, last_event_bits;  // last_event_bits: the kinds last located
   long chattering = 0;  // slots whose switches were taken off the event search (statistics)
   void reset_chatter() {
     last_event_t.assign(k, -std::numeric_limits<double>::infinity());
     chatter_until.assign(k, -std::numeric_limits<double>::infinity());
     chatter_bits.assign(k, 0);
+    last_event_bits.assign(k, 0);
   }
   ForceWorkspace margin_ws;  // evaluate_margins() of the event search
   ArkodeEvent last_event;
@@ -988,12 +994,14 @@ struct ArkodeStepper::Impl {
         if (!sign_switch) ++own.events;
         counted = true;
       }
-      if (t - last_event_t[j] <= window) {
+      const auto recurring = static_cast<std::uint8_t>(bits & last_event_bits[j] & ~kSwitchContact);
+      if (t - last_event_t[j] <= window && recurring != 0) {
         if (t >= chatter_until[j]) ++chattering;
-        chatter_bits[j] |= bits;
+        chatter_bits[j] |= recurring;
         chatter_until[j] = t + choice.dt_s;
       }
       last_event_t[j] = t;
+      last_event_bits[j] = bits;
     }
     // A rolling switch alone (one that a retake landed short of switches nothing, as above).
     if (!counted && !sign_switch && !rolling_candidates.empty() && rolling_g(t, y_data.data()) <= 0.0) {
@@ -1040,6 +1048,7 @@ struct ArkodeStepper::Impl {
       remap_slots(last_event_t, previous, never);
       remap_slots(chatter_until, previous, never);
       remap_slots(chatter_bits, previous, std::uint8_t{0});
+      remap_slots(last_event_bits, previous, std::uint8_t{0});
     }
     for (std::size_t j = 0; j < k_new; ++j)
       if (previous[j] >= 0) {
@@ -1525,6 +1534,7 @@ ArkodeCheckpoint ArkodeStepper::checkpoint() const {
   c.last_event_t = s.last_event_t;
   c.chatter_until = s.chatter_until;
   c.chatter_bits = s.chatter_bits;
+  c.last_event_bits = s.last_event_bits;
   c.chattering = static_cast<std::uint64_t>(s.chattering);
   return c;
 }
@@ -1560,6 +1570,7 @@ std::string arkode_checkpoint_mismatch(const ArkodeCheckpoint& c, const Scene& s
            c.branch.size() != c.slots.size() || c.reference_position.size() != 3 * n || !(c.skin_m > 0.0) ||
            !std::isfinite(c.t_s) || c.chatter_until.size() != c.last_event_t.size() ||
            c.chatter_bits.size() != c.last_event_t.size() ||
+           c.last_event_bits.size() != c.last_event_t.size() ||
            (!c.last_event_t.empty() && c.last_event_t.size() != c.slots.size()))
     why << "its ARKODE state does not fit the scene";
   return why.str();
@@ -1585,6 +1596,7 @@ void ArkodeStepper::restore(const ArkodeCheckpoint& c) {
     s.last_event_t = c.last_event_t;
     s.chatter_until = c.chatter_until;
     s.chatter_bits = c.chatter_bits;
+    s.last_event_bits = c.last_event_bits;
   }
   s.chattering = static_cast<long>(c.chattering);
   s.cache_valid = false;

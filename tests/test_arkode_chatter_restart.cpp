@@ -57,6 +57,7 @@ ArkodeCheckpoint without_guard(ArkodeCheckpoint c) {
   c.last_event_t.clear();
   c.chatter_until.clear();
   c.chatter_bits.clear();
+  c.last_event_bits.clear();
   c.chattering = 0;
   return c;
 }
@@ -104,6 +105,7 @@ TEST(ArkodeChatterRestart, RestartWithEventsIsBitForBitWhileASlotIsOffTheSearch)
   EXPECT_EQ(read.arkode.chatter_until, saved.arkode.chatter_until);
   EXPECT_EQ(read.arkode.chatter_bits, saved.arkode.chatter_bits);
   EXPECT_EQ(read.arkode.last_event_t, saved.arkode.last_event_t);
+  EXPECT_EQ(read.arkode.last_event_bits, saved.arkode.last_event_bits);
   ArkodeStepper restarted(gas.sb.scene, gas.sb.state(), gas.choice);
   restarted.restore(read.arkode);
   restarted.advance_to(end);
@@ -114,14 +116,14 @@ TEST(ArkodeChatterRestart, RestartWithEventsIsBitForBitWhileASlotIsOffTheSearch)
   EXPECT_EQ(full.counters().unlocated, restarted.counters().unlocated);
   EXPECT_EQ(full.counters().events, restarted.counters().events);
 
-  // Format 4: the same payload without the guard (its last fields: three empty arrays and a count) is read,
+  // Format 4: the same payload without the guard (its last fields: four empty arrays and a count) is read,
   // and continues, as another run.
   std::string v4 = encode_checkpoint([&] {
     RunCheckpoint c = saved;
     c.arkode = without_guard(c.arkode);
     return c;
   }());
-  v4.resize(v4.size() - 4 * sizeof(std::uint64_t));
+  v4.resize(v4.size() - 5 * sizeof(std::uint64_t));
   const RunCheckpoint old = decode_checkpoint(v4, "format 4", CheckpointKind::arkode, 4);
   EXPECT_TRUE(old.arkode.chatter_until.empty());
   ArkodeStepper afresh(gas.sb.scene, gas.sb.state(), gas.choice);

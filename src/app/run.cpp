@@ -172,6 +172,7 @@ void encode_arkode(CheckpointWriter& w, const ArkodeCheckpoint& a) {
   w.doubles(a.last_event_t);
   w.doubles(a.chatter_until);
   w.doubles(std::vector<double>(a.chatter_bits.begin(), a.chatter_bits.end()));
+  w.doubles(std::vector<double>(a.last_event_bits.begin(), a.last_event_bits.end()));
   w.u64(a.chattering);
 }
 
@@ -215,11 +216,12 @@ ArkodeCheckpoint decode_arkode(CheckpointReader& r) {
   if (r.version() >= kChatterGuardCheckpointVersion) {
     a.last_event_t = r.doubles();
     a.chatter_until = r.doubles();
-    for (const double b : r.doubles()) {
-      if (!(b >= 0.0 && b <= 255.0 && b == std::floor(b)))
-        throw InputError("the ARKODE chatter guard of the checkpoint is not bytes (a damaged checkpoint)");
-      a.chatter_bits.push_back(static_cast<std::uint8_t>(b));
-    }
+    for (std::vector<std::uint8_t>* bits : {&a.chatter_bits, &a.last_event_bits})
+      for (const double b : r.doubles()) {
+        if (!(b >= 0.0 && b <= 255.0 && b == std::floor(b)))
+          throw InputError("the ARKODE chatter guard of the checkpoint is not bytes (a damaged checkpoint)");
+        bits->push_back(static_cast<std::uint8_t>(b));
+      }
     a.chattering = r.u64();
   }
   return a;

@@ -16,9 +16,9 @@
 // or a checksum that does not match.
 //
 // Versions: 5 adds, for ARKODE, the event search's chatter guard (per slot: the time of its last located
-// switch, until when its chattering switches stay off the search, and which), so that a restart under
-// events is the same run; 4 and earlier hold none, and are read with the guard starting afresh. 4 adds
-// local damping's state (its cumulative dissipation in the ledger row and, under central
+// switch, until when its chattering switches stay off the search, which, and the kinds last located), so that
+// a restart under events is the same run; 4 and earlier hold none, and are read with the guard starting
+// afresh. 4 adds local damping's state (its cumulative dissipation in the ledger row and, under central
 // difference, each body's damping force at the last step, which the next step's trapezoid takes); 3,
 // 2 and 1 hold none of it, and 3 and 2 are read as written (local damping 0) and refused for a scene with
 // local damping. 3 writes the contact history as a table of named fields (each part's, contact_history.hpp),
