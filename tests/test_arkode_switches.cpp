@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -132,25 +133,39 @@ TEST(ArkodeSwitches, LaunchedDiscStartsRollingAtTheClosedFormTime) {
 
 double ramp_scale(const void*, double time_s) { return time_s; }
 
+// The root t in (0, hi) of gain (t - sin(Omega t) / Omega) = target (increasing in t), by bisection: where
+// the spring of a ramped load's response from rest reaches its limit (tests 2 and 6).
+double ramp_root(double gain, double omega, double target, double hi) {
+  double lo = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (gain * (mid - std::sin(omega * mid) / omega) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// A run of table with every event located under the loads ramped as load_scale(t) = t, to `past` steps
+// after t_end.
+std::unique_ptr<ArkodeStepper> ramped_run(const testing::SceneBuilder& sb, const char* table, double dt,
+                                          double t_end, std::uint64_t past) {
+  StepperChoice c = all_events(table, dt);
+  c.load_scale = &ramp_scale;
+  auto st = std::make_unique<ArkodeStepper>(sb.scene, sb.state(), c);
+  st->advance_to(static_cast<std::uint64_t>(std::ceil(t_end / dt)) + past);
+  return st;
+}
+
 TEST(ArkodeSwitches, RampedDiscSlipsAtTheClosedFormTime) {
   Floor f;
   build_floor(f, 0.0);
   const double a = 2220.0;                                // N/s
   f.sb.scene.bodies[f.disc].external_force_n = {a, 0.0};  // times load_scale(t) = t
-  const double gain = f.ks * a / (f.mass * f.omega * f.omega);
-  double lo = 0.0, hi = 1.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (gain * (mid - std::sin(f.omega * mid) / f.omega) < f.cap ? lo : hi) = mid;
-  }
-  const double t_s = 0.5 * (lo + hi);
+  const double t_s = ramp_root(f.ks * a / (f.mass * f.omega * f.omega), f.omega, f.cap, 1.0);
   EXPECT_NEAR(t_s / (3.0 * f.cap / a), 1.0, 1e-2);
   const double dt = 0.025 * critical_time_step(f.sb.scene).dt_s;
   for (const char* table : {"classic-rk4", "ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_VERNER_8_5_6"}) {
-    StepperChoice c = all_events(table, dt);
-    c.load_scale = &ramp_scale;
-    ArkodeStepper st(f.sb.scene, f.sb.state(), c);
-    st.advance_to(static_cast<std::uint64_t>(std::ceil(t_s / dt)) + 2);
+    const std::unique_ptr<ArkodeStepper> run = ramped_run(f.sb, table, dt, t_s, 2);
+    const ArkodeStepper& st = *run;
     const ArkodeEvent e = st.last_event();
     std::printf("%s: slips at %.12f s, closed form %.12f s (rigid %.6f s), relative %.2e\n", table, e.t_s,
                 t_s, 3.0 * f.cap / a, (e.t_s - t_s) / t_s);
@@ -358,19 +373,12 @@ TEST(ArkodeSwitches, TorqueRampYieldsTheRollingSpringAtTheClosedFormTime) {
   const double t_star = 100.0 / omega;
   const double a = limit / t_star;                    // N m/s
   f.sb.scene.bodies[f.disc].external_torque_n_m = a;  // times load_scale(t) = t
-  double lo = 0.0, hi = 2.0 * t_star;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (a * (mid - std::sin(omega * mid) / omega) < limit ? lo : hi) = mid;
-  }
-  const double t_y = 0.5 * (lo + hi);
+  const double t_y = ramp_root(a, omega, limit, 2.0 * t_star);
   EXPECT_NEAR(t_y / t_star, 1.0, 1.0 / (omega * t_star)) << "quasi-static";
   const double dt = 0.01 / omega;
   for (const char* table : {"classic-rk4", "ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_VERNER_8_5_6"}) {
-    StepperChoice c = all_events(table, dt);
-    c.load_scale = &ramp_scale;
-    ArkodeStepper st(f.sb.scene, f.sb.state(), c);
-    st.advance_to(static_cast<std::uint64_t>(std::ceil(t_y / dt)) + 20);
+    const std::unique_ptr<ArkodeStepper> run = ramped_run(f.sb, table, dt, t_y, 20);
+    const ArkodeStepper& st = *run;
     const ArkodeEvent e = st.last_event();
     std::printf(
         "%s: the rolling spring yields at %.12f s, closed form %.12f s (quasi-static %.6f s), "
