@@ -800,13 +800,91 @@ struct ArkodeStepper::Impl {
     return changed || switched;
   }
 
-  // The margins (kMarginsPerSlot per slot) of the groups event_heads at Y under the branches the step ran
-  // on, into out.
-  void margins_at(const double* Y, std::vector<double>& out) {
+  // The margins (kMarginsPerSlot per slot) of the groups event_heads at (time, Y) under the branches the
+  // step ran on, into out. With a live boundary they are those the pass's decision sees at that time: a
+  // pair across a periodic direction with B's nearest image (pair_image()), a moving wall or side where
+  // it stands at that time, moved linearly from the step's start at the rates held over the step.
+  void margins_at(double time, const double* Y, std::vector<double>& out) {
     out.resize(kMarginsPerSlot * k);
     evaluate_margins(scene, StateView{Y, Y + 3 * n, n}, list, branch.data(), Y + layout().shear(),
-                     event_heads, nullptr, margin_ws,
-                     out.data());  // no boundary: events are refused with a live one
+                     event_heads, boundary_at(time), margin_ws, out.data());
+  }
+
+  // The rolling part's switches (arkode.events = all, scenes with rolling resistance): the yield of an
+  // elastic rolling spring and its return to elastic (part_rolling.hpp, rolling_margin()), located with the
+  // contacts' switches. Candidates are the slots in contact whose frozen rolling branch (rolling_mode) held
+  // at the start of the step (margin > 0) and which the end state decides otherwise; each margin is scaled
+  // by its value at the start. Their margins come from a pass of their own (rolling_pass()), so the
+  // adapter's cached evaluation is left as it is.
+  ForceWorkspace rolling_ws;
+  ForceResult rolling_res;
+  std::vector<std::uint32_t> rolling_candidates;
+  std::vector<double> rolling_scales;
+  std::uint32_t rolling_first = 0;  // the candidate of the smallest scaled margin at the last rolling_g()
+  bool locates_rolling() const {
+    return rolling && choice.events == EventMode::all && rolling_mode.size() == k;
+  }
+  // A pass at (time, Y) under the step's branches, its rolling branches frozen (rolling_mode) or, free, as
+  // the state decides them; with the normal forces and the rolling spring moments.
+  const ForceResult& rolling_pass(double time, const double* Y, bool free) {
+    ForceRequest req;
+    req.paths = choice.paths;
+    req.form = ShearForm::rate;
+    req.shear_displacement_m = Y + layout().shear();
+    req.rolling_angle_rad = Y + layout().rolling_angle();
+    req.branch = branch.data();
+    if (!free) req.rolling_mode = rolling_mode.data();
+    req.load_scale = load_scale(time);
+    req.boundary = boundary_at(time);
+    req.record_normal_force = true;
+    req.record_shear_force = true;
+    evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, rolling_ws, rolling_res);
+    ++own.force_evaluations;
+    return rolling_res;
+  }
+  // The margin of slot j's frozen rolling branch at Y, from a pass r at Y.
+  double rolling_margin_of(const ForceResult& r, const double* Y, std::size_t j) const {
+    const RollingSlot& rs = rolling_ws.model.rolling_slot[j];
+    const ContactKey& key = list.slots[j].key;
+    const double* omega = Y + 3 * n + 2;
+    const double w_r = key.is_wall() ? omega[3 * key.body_a] : omega[3 * key.body_a] - omega[3 * key.body_b];
+    return rolling_margin(rolling_mode[j] != 0, -rs.stiffness_n_m * Y[layout().rolling_angle() + j],
+                          rs.limit_m * std::max(r.normal_force_n[j], 0.0), w_r);
+  }
+  // After a step: the candidates (above). A rolling branch that the end state decides otherwise but that
+  // did not hold at the start switches at the end of the step, unlocated.
+  void collect_rolling_candidates() {
+    rolling_candidates.clear();
+    rolling_scales.clear();
+    if (!locates_rolling() || k == 0) return;
+    const ForceResult& end = rolling_pass(t, y_data.data(), true);
+    for (std::size_t j = 0; j < k; ++j)
+      if (end.rolling_yielded[j] != rolling_mode[j] && (branch[j] & kBranchContact) != 0 &&
+          (decision.next[j] & kBranchContact) != 0)
+        rolling_candidates.push_back(static_cast<std::uint32_t>(j));
+    if (rolling_candidates.empty()) return;
+    const ForceResult& start = rolling_pass(t_prev, y_prev.data(), false);
+    std::size_t kept = 0;
+    for (const std::uint32_t j : rolling_candidates) {
+      const double m0 = rolling_margin_of(start, y_prev.data(), j);
+      if (!(m0 > 0.0)) continue;
+      rolling_candidates[kept++] = j;
+      rolling_scales.push_back(m0);
+    }
+    if (kept < rolling_candidates.size()) ++own.unlocated;
+    rolling_candidates.resize(kept);
+  }
+  // min over the candidates of m_j(time) / m_j(t0) at (time, Y); 1 without candidates.
+  double rolling_g(double time, const double* Y) {
+    if (rolling_candidates.empty()) return 1.0;
+    const ForceResult& r = rolling_pass(time, Y, false);
+    double g = 1.0;
+    for (std::size_t i = 0; i < rolling_candidates.size(); ++i) {
+      const double gi = rolling_margin_of(r, Y, rolling_candidates[i]) / rolling_scales[i];
+      if (gi < g || i == 0) rolling_first = rolling_candidates[i];
+      g = std::min(g, gi);
+    }
+    return g;
   }
 
   // Events (arkode_events.hpp): the switches that held at the start of the step (held) and have crossed at
@@ -838,10 +916,11 @@ struct ArkodeStepper::Impl {
         sign_scales.push_back(scale);
       }
     }
-    if (!any && sign_candidates.empty()) return false;
+    collect_rolling_candidates();
+    if (!any && sign_candidates.empty() && rolling_candidates.empty()) return false;
     if (any) {
-      margins_at(y_prev.data(), margins_start);
-      margins_at(y_data.data(), margins_now);
+      margins_at(t_prev, y_prev.data(), margins_start);
+      margins_at(t, y_data.data(), margins_now);
     }
     // g = min over the candidate switches of m / m(t0) (arkode_events.hpp). A switch held although its
     // margin at t0 is not > 0 (a contact that has just stuck, just_stuck() of contact_branch.hpp: 0 there,
@@ -869,7 +948,7 @@ struct ArkodeStepper::Impl {
         }
       return g;
     };
-    const double g1 = g_of(margins_now, y_data.data());
+    const double g1 = std::min(g_of(margins_now, y_data.data()), rolling_g(t, y_data.data()));
     if (!(g1 <= 0.0)) return false;  // crossed by the pass's arithmetic only within round-off: no event
     // The bracket to the resolution of t: a contact switched off a time e after its root, where the
     // dashpot still pushes (cn delta_dot), misses an impulse cn delta_dot e, so a bracket of 1e-10 of a
@@ -883,8 +962,8 @@ struct ArkodeStepper::Impl {
           t_prev, t, g_end,
           [&](double time) {
             interpolate(time);
-            if (any) margins_at(y_data.data(), interpolated);
-            return g_of(interpolated, y_data.data());
+            if (any) margins_at(time, y_data.data(), interpolated);
+            return std::min(g_of(interpolated, y_data.data()), rolling_g(time, y_data.data()));
           },
           tol);
       own.event_evaluations += found.evaluations;
@@ -895,8 +974,8 @@ struct ArkodeStepper::Impl {
       }
       const double before = t;
       retake_to(found.t_s);
-      if (any) margins_at(y_data.data(), interpolated);
-      g_end = g_of(interpolated, y_data.data());
+      if (any) margins_at(t, y_data.data(), interpolated);
+      g_end = std::min(g_of(interpolated, y_data.data()), rolling_g(t, y_data.data()));
       if (g_end > 0.0 || pass == 2 || before - t <= 1e3 * tol) break;
     }
     evaluate_decided(t, y_data.data(), false);
@@ -923,6 +1002,11 @@ struct ArkodeStepper::Impl {
       }
       last_event_t[j] = t;
       last_event_bits[j] = bits;
+    }
+    // A rolling switch alone (one that a retake landed short of switches nothing, as above).
+    if (!counted && !sign_switch && !rolling_candidates.empty() && rolling_g(t, y_data.data()) <= 0.0) {
+      last_event = ArkodeEvent{t, rolling_first, kSwitchRolling};
+      ++own.events;
     }
     return true;
   }
@@ -958,6 +1042,14 @@ struct ArkodeStepper::Impl {
     std::vector<char> kept(k, 0);
     std::vector<std::uint8_t> fresh_branch(k_new, 0);  // a new slot starts apart
     if (rolling && rolling_mode.size() == k) remap_slots(rolling_mode, previous, std::uint8_t{0});
+    // The chatter guard follows its slots (a new slot has none).
+    if (choice.events != EventMode::none && chatter_until.size() == k) {
+      const double never = -std::numeric_limits<double>::infinity();
+      remap_slots(last_event_t, previous, never);
+      remap_slots(chatter_until, previous, never);
+      remap_slots(chatter_bits, previous, std::uint8_t{0});
+      remap_slots(last_event_bits, previous, std::uint8_t{0});
+    }
     for (std::size_t j = 0; j < k_new; ++j)
       if (previous[j] >= 0) {
         const auto i = static_cast<std::size_t>(previous[j]);
@@ -1004,12 +1096,14 @@ struct ArkodeStepper::Impl {
     event_heads.clear();
     for (std::size_t j = 0; j < k; j += list.slots[j].slot_count)
       event_heads.push_back(static_cast<std::uint32_t>(j));
-    margins_at(y_data.data(), margins_now);
+    margins_at(t, y_data.data(), margins_now);
     held.assign(k, 0);
     const std::uint8_t located = event_switches();
+    const bool guarded = chatter_until.size() == k;
     for (std::size_t j = 0; j < k; ++j) {
       const double* m = margins_now.data() + kMarginsPerSlot * j;
       held[j] = margins_held(LawMargins<double>{m[0], m[1], m[2]}) & located;
+      if (guarded && t < chatter_until[j]) held[j] &= static_cast<std::uint8_t>(~chatter_bits[j]);
     }
   }
 
@@ -1277,10 +1371,6 @@ ArkodeStepper::ArkodeStepper(const Scene& scene, const BodyStateArray& initial, 
   s.list.disc_rotation_counts = true;  // see ContactList::disc_rotation_counts
   s.boundary = BoundaryMotion(scene);
   s.live = has_live_boundary(scene);
-  if (s.live && choice.events != EventMode::none)
-    throw std::invalid_argument(std::string("arkode.events = ") + event_mode_name(choice.events) +
-                                " with a periodic direction or moving walls: the event search does not see "
-                                "periodic images or moving walls; set arkode.events = none");
   if (s.boundary.moves()) s.list.boundary_allowance_m = 0.5 * s.list.skin_m;
   check_periodic_cell(scene, scene.domain, s.list.skin_m + s.list.boundary_allowance_m);
   BodyStateArray start = initial;
@@ -1441,6 +1531,11 @@ ArkodeCheckpoint ArkodeStepper::checkpoint() const {
   c.max_step_s = s.choice.max_step_s;
   c.boundary = s.boundary.at(s.t - s.boundary_t0);
   c.boundary_at_build = s.boundary.save().at_build;
+  c.last_event_t = s.last_event_t;
+  c.chatter_until = s.chatter_until;
+  c.chatter_bits = s.chatter_bits;
+  c.last_event_bits = s.last_event_bits;
+  c.chattering = static_cast<std::uint64_t>(s.chattering);
   return c;
 }
 
@@ -1473,7 +1568,10 @@ std::string arkode_checkpoint_mismatch(const ArkodeCheckpoint& c, const Scene& s
                     "local_damping is 0)");
   else if (c.y.size() != ArkodeLayout{n, c.slots.size(), rolling, local}.size() ||
            c.branch.size() != c.slots.size() || c.reference_position.size() != 3 * n || !(c.skin_m > 0.0) ||
-           !std::isfinite(c.t_s))
+           !std::isfinite(c.t_s) || c.chatter_until.size() != c.last_event_t.size() ||
+           c.chatter_bits.size() != c.last_event_t.size() ||
+           c.last_event_bits.size() != c.last_event_t.size() ||
+           (!c.last_event_t.empty() && c.last_event_t.size() != c.slots.size()))
     why << "its ARKODE state does not fit the scene";
   return why.str();
 }
@@ -1494,6 +1592,13 @@ void ArkodeStepper::restore(const ArkodeCheckpoint& c) {
   s.row = c.row;
   s.branch = c.branch;
   s.reset_chatter();
+  if (c.last_event_t.size() == s.k) {  // kept (else, an older checkpoint: the guard starts afresh)
+    s.last_event_t = c.last_event_t;
+    s.chatter_until = c.chatter_until;
+    s.chatter_bits = c.chatter_bits;
+    s.last_event_bits = c.last_event_bits;
+  }
+  s.chattering = static_cast<long>(c.chattering);
   s.cache_valid = false;
   s.own = c.counters;
   s.base = c.counters;

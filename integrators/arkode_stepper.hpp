@@ -41,7 +41,8 @@
 //   2. Events (choice.events, arkode_events.hpp): the switches that held at the start of the step and
 //      have crossed at its end are candidates; the step is cut at the first crossing, found on ARKODE's
 //      dense output (degree q - 1, linear for first-order tables), and the decision is made there (with
-//      arkode.events = all the local damping's signs too: margin s_c v_c). So
+//      arkode.events = all the local damping's signs too: margin s_c v_c; and the rolling branches:
+//      rolling_margin() of part_rolling.hpp, from force passes of their own). So
 //      each step integrates a smooth piece, and the kinks of the located switches fall between steps. No
 //      step is retaken: the step that crossed integrated the old branch's smooth ODE, which is the true one
 //      up to the crossing, so its dense output there is as accurate as a step's.
@@ -50,7 +51,9 @@
 //      linearly from the step's start), and after the step the servo sets the next step's rates from the
 //      forces at the new state; when they change, ARKODE is reset at the same (t, y). Their power
 //      -sum_s G_s rate_s is in the external-work quadrature. Periodic centres are wrapped into the cell at
-//      every contact-list rebuild (4.). Events are refused with a periodic or moving boundary.
+//      every contact-list rebuild (4.). The event search sees the boundary as the pass does: the margins of
+//      a pair across a periodic direction are those of B's nearest image, those of a moving wall or cell
+//      side where it stands at the margin's time (its rates held over the step).
 //   4. If the body motion exceeds half the skin, the contact list is rebuilt, u_s and the branches are
 //      remapped by slot key (new slots start apart at 0), y is re-allocated at its new size, wrapped
 //      afresh, and handed to ERKStepResize (hscale 1, same time).
@@ -131,6 +134,14 @@ struct ArkodeCheckpoint {
   double max_step_s = 0.0;
   BoundaryState boundary;                     // the sides at t and their rates
   std::array<double, 4> boundary_at_build{};  // the sides at the last list build
+  // The event search's chatter guard, per slot (arkode_stepper.cpp): the time of its last located switch,
+  // until when its chattering switches stay off the search, which, and the kinds last located; empty (a
+  // checkpoint written before it was kept): the guard starts afresh.
+  std::vector<double> last_event_t;
+  std::vector<double> chatter_until;
+  std::vector<std::uint8_t> chatter_bits;
+  std::vector<std::uint8_t> last_event_bits;
+  std::uint64_t chattering = 0;  // slots taken off the search so far (statistics)
 };
 
 // Why a checkpoint does not fit a run of n bodies with these options ("" if it fits).
