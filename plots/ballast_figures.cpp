@@ -86,6 +86,33 @@ void frame(Gnuplot& gp, const BallastBox& box) {
 
 const char* kColours[] = {"#d95f02", "#1b9e77", "#7570b3", "#e7298a"};
 
+// Clips the segment (x1, y1, x2, y2) to the box (gnuplot does not clip arrows), Liang-Barsky; false when
+// nothing of it is inside. A chain across a periodic side leaves the frame this way.
+bool clip_to_box(double* seg, const BallastBox& box) {
+  const double dx = seg[2] - seg[0], dy = seg[3] - seg[1];
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {seg[0] - box.xmin, box.xmax - seg[0], seg[1] - box.ymin, box.ymax - seg[1]};
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) return false;
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0.0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+  }
+  if (t0 > t1) return false;
+  const double x0 = seg[0], y0 = seg[1];
+  seg[0] = x0 + t0 * dx;
+  seg[1] = y0 + t0 * dy;
+  seg[2] = x0 + t1 * dx;
+  seg[3] = y0 + t1 * dy;
+  return true;
+}
+
 }  // namespace
 
 void plot_ballast_beds(const std::vector<std::string>& outline_csvs, const std::vector<std::string>& titles,
@@ -133,7 +160,9 @@ void plot_force_chains(const std::vector<std::string>& outline_csvs,
     for (const auto& c : chains) {
       const double lw = 8.0 * c[4] / fmax;
       if (lw < 0.15) continue;
-      gp << "set arrow " << id++ << " from " << c[0] << "," << c[1] << " to " << c[2] << "," << c[3]
+      double seg[4] = {c[0], c[1], c[2], c[3]};
+      if (!clip_to_box(seg, box)) continue;
+      gp << "set arrow " << id++ << " from " << seg[0] << "," << seg[1] << " to " << seg[2] << "," << seg[3]
          << " nohead front lw " << lw << " lc rgb '#b2182b'\n";
     }
     gp << "set title "
