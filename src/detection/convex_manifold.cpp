@@ -70,68 +70,6 @@ inline double smoothstep01(double x) {
   return x * x * (3.0 - 2.0 * x);
 }
 
-// The rounding margin of facing_separation()'s bounds: every product and sum there is of coordinates up to
-// |c| and unit normals (relative error a few 1e-16 each), and the world frame's rotated vertices, normals
-// and inradii differ from the body frame's by a few 1e-16 of the cores' sizes: far inside it.
-inline double bound_margin(const ConvexCore& a, const ConvexCore& b) {
-  return 1e-12 *
-             (std::fabs(a.centre.x) + std::fabs(a.centre.y) + std::fabs(b.centre.x) + std::fabs(b.centre.y)) +
-         1e-9 * (a.inradius_m + b.inradius_m);
-}
-
-// The largest separation of b's vertices (padded to an even count, x and y) over the facing edges of a
-// (n . (c_b - c_a) > 0), pruned by an upper bound of each edge's separation: b holds the disc of its
-// inradius r_b about its centre c_b, so some vertex of b projects no further out than c_b . n - r_b, and
-// s_i <= (c_b - a_i) . n_i - r_b. The edge of the largest bound is scanned first; an edge whose bound (plus
-// the rounding margin) lies below the best so far, or below floor_m, cannot be the answer and is skipped.
-// So the result is a scan's of every facing edge (the first largest separation in edge order, and its first
-// deepest vertex) whenever that is at least floor_m; below floor_m it is only some value below it. Stops,
-// returning false, at an edge that separates them by more than stop_above_m.
-bool facing_separation(const ConvexCore& a, const ConvexCore& b, const double* x, const double* y, int padded,
-                       double stop_above_m, double floor_m, double margin_m, AxisSeparation& best) {
-  constexpr int kMaxEdges = 64;
-  assert(a.count <= kMaxEdges);
-  double bound[kMaxEdges];
-  const Vec2 toward = b.centre - a.centre;
-  int first = -1;
-  double first_bound = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i < a.count; ++i) {
-    const Vec2 n = a.normals[i];
-    bound[i] = -std::numeric_limits<double>::infinity();
-    if (!(dot(n, toward) > 0.0)) continue;
-    bound[i] = dot(b.centre - a.vertices[i], n) - b.inradius_m + margin_m;
-    if (bound[i] > first_bound) {
-      first_bound = bound[i];
-      first = i;
-    }
-  }
-  best.separation_m = -std::numeric_limits<double>::infinity();
-  best.edge = 0;
-  best.support = 0;
-  if (first < 0 || first_bound < floor_m) return true;
-  alignas(16) double proj[2][kScanVertices + 2];
-  int best_buffer = 0;
-  double best_lowest = 0.0;
-  for (int pass = 0; pass <= a.count; ++pass) {
-    const int i = pass == 0 ? first : pass - 1;  // the largest bound first, then the others in edge order
-    if (pass > 0 && i == first) continue;
-    if (bound[i] < best.separation_m || bound[i] < floor_m) continue;
-    const Vec2 n = a.normals[i];
-    const int buffer = 1 - best_buffer;
-    const double lowest = project_all(x, y, padded, n, proj[buffer]);
-    const double sep = lowest - dot(a.vertices[i], n);
-    if (sep > best.separation_m || (sep == best.separation_m && i < best.edge)) {
-      best.separation_m = sep;
-      best.edge = i;
-      best_buffer = buffer;
-      best_lowest = lowest;
-      if (sep > stop_above_m) return false;
-    }
-  }
-  while (proj[best_buffer][best.support] != best_lowest) ++best.support;
-  return true;
-}
-
 }  // namespace
 
 void segment_side_normals(Vec2 p0, Vec2 p1, Vec2* normals) {
@@ -142,12 +80,12 @@ void segment_side_normals(Vec2 p0, Vec2 p1, Vec2* normals) {
   normals[1] = -right;
 }
 
-AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double stop_above_m, double floor_m) {
+AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double stop_above_m) {
   assert(a.count >= 2 && b.count >= 2);
   AxisSeparation best;
   best.separation_m = -std::numeric_limits<double>::infinity();
   if (b.count <= kScanVertices) {
-    // Every vertex of b against the edges of a, two at a time, with no branch that depends on the data:
+    // Every vertex of b against every edge of a, two at a time, with no branch that depends on the data:
     // for stones (5 to 8 vertices) far cheaper than a walk, whose steps a processor cannot predict. b's
     // vertices are padded with copies of vertex 0 to an even count; the first smallest projection and the
     // first largest separation win, as the walk's do.
@@ -159,25 +97,24 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
       y[j] = v.y;
     }
     // An edge of a facing away from b's centre (n . (c_b - c_a) <= 0) separates b by at most -d, d the
-    // distance of c_a from its line (b's centre is inside b, so some vertex lies no further out), so it
-    // cannot be the largest once that is above -(a's inradius): the facing edges are scanned first
-    // (facing_separation), and all of them only when the largest of those is not (cores deeply
-    // interpenetrating). A floor that low would let an edge facing away decide the answer: not used then.
-    if (a.inradius_m > 0.0 && b.inradius_m > 0.0) {
-      const double margin = bound_margin(a, b);
-      if (!(floor_m > margin - a.inradius_m)) floor_m = -std::numeric_limits<double>::infinity();
-      if (!facing_separation(a, b, x, y, padded, stop_above_m, floor_m, margin, best)) return best;
-      if (best.separation_m >= -a.inradius_m || best.separation_m < floor_m) return best;
-      best.separation_m = -std::numeric_limits<double>::infinity();  // scan them all
-    }
-    for (int i = 0; i < a.count; ++i) {
-      const Vec2 n = a.normals[i];
-      const double sep = project_all(x, y, padded, n, proj) - dot(a.vertices[i], n);
-      if (sep > best.separation_m) {
-        best.separation_m = sep;
-        best.edge = i;
-        if (sep > stop_above_m) break;
+    // distance of c_a from its line (b's centre is a mean of b's vertices, so some vertex lies no further
+    // out), so it cannot be the largest once that is above -(a's inradius): skipped, and all are scanned
+    // only when the largest of the others is not (cores deeply interpenetrating).
+    const bool facing_only = a.inradius_m > 0.0 && b.inradius_m > 0.0;
+    const Vec2 toward = b.centre - a.centre;
+    for (int pass = facing_only ? 0 : 1; pass < 2; ++pass) {
+      for (int i = 0; i < a.count; ++i) {
+        const Vec2 n = a.normals[i];
+        if (pass == 0 && !(dot(n, toward) > 0.0)) continue;
+        const double sep = project_all(x, y, padded, n, proj) - dot(a.vertices[i], n);
+        if (sep > best.separation_m) {
+          best.separation_m = sep;
+          best.edge = i;
+          if (sep > stop_above_m) break;
+        }
       }
+      if (pass == 1 || best.separation_m >= -a.inradius_m) break;
+      best.separation_m = -std::numeric_limits<double>::infinity();  // scan them all
     }
     const double lowest = project_all(x, y, padded, a.normals[best.edge], proj);
     best.support = 0;
@@ -223,7 +160,7 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
                      double reach_m) {
   const AxisSeparation sa = max_separation(a, b, reach_m);
   if (sa.separation_m > reach_m) return false;
-  const AxisSeparation sb = max_separation(b, a, reach_m, sa.separation_m);
+  const AxisSeparation sb = max_separation(b, a, reach_m);
   if (sb.separation_m > reach_m) return false;
   const bool flip = sb.separation_m > sa.separation_m;
   const ConvexCore& ref = flip ? b : a;

@@ -85,11 +85,8 @@ struct AxisSeparation {
   int support = 0;
 };
 // stop_above_m: return as soon as some edge separates them by more (its separation is then the result).
-// floor_m: a result below it need not be exact, only below it (convex_manifold asks B's edges only whether
-// they beat A's best).
 AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b,
-                              double stop_above_m = std::numeric_limits<double>::infinity(),
-                              double floor_m = -std::numeric_limits<double>::infinity());
+                              double stop_above_m = std::numeric_limits<double>::infinity());
 
 // How the shared stiffness moves with the cores. L is the two points' distance in the (t, s) plane of the
 // reference face: t along the face at their incident core points, s their separations. While the incident
