@@ -89,7 +89,12 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
     // for stones (5 to 8 vertices) far cheaper than a walk, whose steps a processor cannot predict. b's
     // vertices are padded with copies of vertex 0 to an even count; the first smallest projection and the
     // first largest separation win, as the walk's do.
-    alignas(16) double x[kScanVertices + 2], y[kScanVertices + 2], proj[kScanVertices + 2] = {};
+    alignas(16) double x[kScanVertices + 2], y[kScanVertices + 2];
+    // The projections of the best edge so far and of the edge being scanned: the deepest vertex is read
+    // from the best one's at the end, without projecting again.
+    alignas(16) double proj[2][kScanVertices + 2];
+    int best_buffer = -1;
+    double best_lowest = 0.0;
     const int padded = (b.count + 1) & ~1;
     for (int j = 0; j < padded; ++j) {
       const Vec2 v = b.vertices[j < b.count ? j : 0];
@@ -106,19 +111,26 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
       for (int i = 0; i < a.count; ++i) {
         const Vec2 n = a.normals[i];
         if (pass == 0 && !(dot(n, toward) > 0.0)) continue;
-        const double sep = project_all(x, y, padded, n, proj) - dot(a.vertices[i], n);
+        const int buffer = best_buffer == 0 ? 1 : 0;
+        const double lowest = project_all(x, y, padded, n, proj[buffer]);
+        const double sep = lowest - dot(a.vertices[i], n);
         if (sep > best.separation_m) {
           best.separation_m = sep;
           best.edge = i;
-          if (sep > stop_above_m) break;
+          best_buffer = buffer;
+          best_lowest = lowest;
+          if (sep > stop_above_m) return best;  // apart: the caller reads no deepest vertex
         }
       }
       if (pass == 1 || best.separation_m >= -a.inradius_m) break;
       best.separation_m = -std::numeric_limits<double>::infinity();  // scan them all
     }
-    const double lowest = project_all(x, y, padded, a.normals[best.edge], proj);
+    if (best_buffer < 0) {  // no separation above -infinity (not finite data)
+      best_buffer = 0;
+      best_lowest = project_all(x, y, padded, a.normals[best.edge], proj[0]);
+    }
     best.support = 0;
-    while (proj[best.support] != lowest) ++best.support;
+    while (best.support + 1 < b.count && proj[best_buffer][best.support] != best_lowest) ++best.support;
     return best;
   }
   double projection = 0.0;

@@ -84,7 +84,8 @@ struct AxisSeparation {
   int edge = 0;
   int support = 0;
 };
-// stop_above_m: return as soon as some edge separates them by more (its separation is then the result).
+// stop_above_m: return as soon as some edge separates them by more (its separation is then the result;
+// support is not looked for).
 AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b,
                               double stop_above_m = std::numeric_limits<double>::infinity());
 
