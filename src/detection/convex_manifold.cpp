@@ -89,18 +89,22 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
     // for stones (5 to 8 vertices) far cheaper than a walk, whose steps a processor cannot predict. b's
     // vertices are padded with copies of vertex 0 to an even count; the first smallest projection and the
     // first largest separation win, as the walk's do.
-    alignas(16) double x[kScanVertices + 2], y[kScanVertices + 2];
+    alignas(16) double copy[2 * (kScanVertices + 2)];
     // The projections of the best edge so far and of the edge being scanned: the deepest vertex is read
     // from the best one's at the end, without projecting again.
     alignas(16) double proj[2][kScanVertices + 2];
     int best_buffer = -1;
     double best_lowest = 0.0;
     const int padded = (b.count + 1) & ~1;
-    for (int j = 0; j < padded; ++j) {
-      const Vec2 v = b.vertices[j < b.count ? j : 0];
-      x[j] = v.x;
-      y[j] = v.y;
+    if (!b.xy) {
+      for (int j = 0; j < padded; ++j) {
+        const Vec2 v = b.vertices[j < b.count ? j : 0];
+        copy[j] = v.x;
+        copy[padded + j] = v.y;
+      }
     }
+    const double* x = b.xy ? b.xy : copy;
+    const double* y = x + padded;
     // An edge of a facing away from b's centre (n . (c_b - c_a) <= 0) separates b by at most -d, d the
     // distance of c_a from its line (b's centre is a mean of b's vertices, so some vertex lies no further
     // out), so it cannot be the largest once that is above -(a's inradius): skipped, and all are scanned

@@ -75,6 +75,7 @@ struct ConvexCore {
   double radius_m = 0.0;           // rounding
   Vec2 centre;                     // a point inside (PlacedShape::centre)
   double inradius_m = 0.0;         // least distance from centre to the edges' lines; 0: unknown
+  const double* xy = nullptr;      // optional: PlacedShape::xy
 };
 
 // Signed core distance along the best separating axis of A's edges: the largest over A's edges of the

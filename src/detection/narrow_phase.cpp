@@ -286,6 +286,7 @@ ConvexCore convex_core(const PlacedShape& s, CoreBuffer& buffer) {
   c.normals = s.normals;
   c.centre = s.centre;
   c.inradius_m = s.normals ? s.inradius_m : 0.0;
+  c.xy = s.xy;
   if (!c.normals) {
     buffer.normals.resize(static_cast<std::size_t>(s.vertex_count));
     polygon_edge_normals(s.vertices, s.vertex_count, buffer.normals.data());

@@ -52,6 +52,9 @@ struct PlacedShape {
   // lines (0: unknown); they let the separating axes skip the edges that face away (convex_manifold.cpp).
   Vec2 centre;
   double inradius_m = 0.0;
+  // Polygon: optional, the vertices' coordinates as runs, x's then y's, each padded with vertex 0 to an
+  // even count, 16-byte aligned (placement.hpp); null: the separating axes copy them.
+  const double* xy = nullptr;
 };
 
 struct ContactPoint {

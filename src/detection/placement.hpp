@@ -10,11 +10,24 @@
 
 namespace dem2d {
 
-// world_vertices and world_normals hold scene.total_polygon_vertices entries. A circle centred on its
-// body's origin (every plain disc) is placed at the body's position with no trigonometry: x + rotate(0)
-// is x, so the result is the same.
+// The coordinate runs of a polygon in world_xy (place_primitive): its first double. Polygon p of k vertices
+// and vertex offset o (Scene::shape_vertex_offset) has its run at 2 (o + p): k rounded up to even x's, then
+// as many y's, padded with vertex 0; the runs of successive primitives do not overlap (at most 2 (k + 1)
+// doubles each) and each starts at an even index (16-byte aligned in an allocated array).
+inline std::size_t world_xy_start(const Scene& scene, std::uint32_t primitive) {
+  return 2 * (static_cast<std::size_t>(scene.shape_vertex_offset[primitive]) + primitive);
+}
+inline std::size_t world_xy_size(const Scene& scene) {
+  return 2 * (scene.total_polygon_vertices + scene.primitives.size());
+}
+
+// world_vertices and world_normals hold scene.total_polygon_vertices entries; world_xy (optional: null, or
+// world_xy_size(scene) doubles) gets the polygon's coordinate runs, which the separating axes read
+// (convex_manifold.hpp). A circle centred on its body's origin (every plain disc) is placed at the body's
+// position with no trigonometry: x + rotate(0) is x, so the result is the same.
 inline void place_primitive(const Scene& scene, const StateView& state, std::uint32_t primitive,
-                            Vec2* world_vertices, Vec2* world_normals, PlacedShape& out) {
+                            Vec2* world_vertices, Vec2* world_normals, PlacedShape& out,
+                            double* world_xy = nullptr) {
   const PrimitiveRef& ref = scene.primitives[primitive];
   const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
   const Vec2 x = state.x(ref.body);
@@ -24,6 +37,7 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
   out.normals = nullptr;
   out.vertex_count = 0;
   out.inradius_m = 0.0;
+  out.xy = nullptr;
   if (s.kind == ShapeKind::circle && s.p0.x == 0.0 && s.p0.y == 0.0) {
     out.p0 = x;
     out.p1 = x;  // unused for circles
@@ -45,6 +59,16 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
     }
     out.vertices = v;
     out.normals = n;
+    if (world_xy) {
+      const std::size_t count = s.vertices.size(), padded = (count + 1) & ~std::size_t{1};
+      double* xy = world_xy + world_xy_start(scene, primitive);
+      for (std::size_t k = 0; k < padded; ++k) {
+        const Vec2 w = v[k < count ? k : 0];
+        xy[k] = w.x;
+        xy[padded + k] = w.y;
+      }
+      out.xy = xy;
+    }
     out.vertex_count = static_cast<int>(s.vertices.size());
     out.centre = x;
     out.inradius_m = scene.polygon_inradius_m[primitive];
