@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #ifdef __SSE2__
@@ -109,12 +110,29 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
     // distance of c_a from its line (b's centre is a mean of b's vertices, so some vertex lies no further
     // out), so it cannot be the largest once that is above -(a's inradius): skipped, and all are scanned
     // only when the largest of the others is not (cores deeply interpenetrating).
+    // The edges to scan as bits (edge i: bit i), the facing ones found without a branch per edge: which
+    // edges face b is as good as random to a processor's branch predictor, and its wrong guesses cost more
+    // than the few instructions the bits add.
     const bool facing_only = a.inradius_m > 0.0 && b.inradius_m > 0.0;
     const Vec2 toward = b.centre - a.centre;
+    const bool by_mask = a.count <= 64;
+    const std::uint64_t every =
+        by_mask ? (a.count == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << a.count) - 1) : 0;
+    std::uint64_t facing = every;
+    if (facing_only && by_mask) {
+      facing = 0;
+      for (int i = 0; i < a.count; ++i)
+        facing |= static_cast<std::uint64_t>(dot(a.normals[i], toward) > 0.0) << i;
+    }
     for (int pass = facing_only ? 0 : 1; pass < 2; ++pass) {
-      for (int i = 0; i < a.count; ++i) {
+      std::uint64_t left = pass == 0 ? facing : every;
+      for (int i = 0; by_mask ? left != 0 : i < a.count; ++i) {
+        if (by_mask) {
+          i = __builtin_ctzll(left);
+          left &= left - 1;
+        }
         const Vec2 n = a.normals[i];
-        if (pass == 0 && !(dot(n, toward) > 0.0)) continue;
+        if (!by_mask && pass == 0 && !(dot(n, toward) > 0.0)) continue;
         const int buffer = best_buffer == 0 ? 1 : 0;
         const double lowest = project_all(x, y, padded, n, proj[buffer]);
         const double sep = lowest - dot(a.vertices[i], n);
