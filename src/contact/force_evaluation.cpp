@@ -595,6 +595,11 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
   const bool increment = request.form == ShearForm::increment;
   const BoundaryState* const bs = ctx.boundary;
   ShiftedVertices shifted_vertices;
+  // Written before they are read for each group that uses them (not cleared per group: a polygon pair's
+  // are large).
+  ContactPoint single;
+  ManifoldShare share;
+  PlacedShape local_a, local_b;
 
   std::size_t k = begin;
   while (k < end) {
@@ -605,10 +610,8 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
     const std::uint32_t a = head.key.body_a;
     const std::uint32_t b = head.key.body_b;
     const ContactPoint* contact_points;
-    ContactPoint single;
     SlotImage image;  // B's periodic image (pairs), zero without one
     bool manifold = false;
-    ManifoldShare share;
     if (ctx.circle_radius && count == 1) {
       // Circles only: centres and radii from compact arrays.
       const Vec2 xa = ctx.circle_centre[head.primitive_a];
@@ -635,7 +638,6 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
       }
       contact_points = &single;
     } else {
-      PlacedShape local_a, local_b;
       const PlacedShape* pa = ctx.placed + head.primitive_a;
       const PlacedShape* pb = wall ? nullptr : ctx.placed + head.primitive_b;
       if (ctx.circle_radius) {  // nothing was placed

@@ -351,6 +351,21 @@ void collide(const PlacedShape& a, const PlacedShape& b, ContactPoint* out) {
 bool collide_convex(const PlacedShape& a, const PlacedShape& b, ContactPoint* out, ManifoldShare* share,
                     double reach_m) {
   assert(contact_slot_count(a, b) == 2);
+  if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals) {
+    // Two placed polygons (the force pass's): their cores as placed, with no buffer.
+    const auto core = [](const PlacedShape& s) {
+      ConvexCore c;
+      c.vertices = s.vertices;
+      c.normals = s.normals;
+      c.count = s.vertex_count;
+      c.radius_m = s.radius_m;
+      c.centre = s.centre;
+      c.inradius_m = s.inradius_m;
+      c.xy = s.xy;
+      return c;
+    };
+    return convex_manifold(core(a), core(b), out, share, reach_m);
+  }
   const bool point_a = a.kind == ShapeKind::segment && zero_length(a);
   const bool point_b = b.kind == ShapeKind::segment && zero_length(b);
   if (point_a || point_b) {  // a zero-length segment: its single end cap against the polygon
