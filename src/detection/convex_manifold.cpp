@@ -41,6 +41,20 @@ inline double project_all(const double* x, const double* y, int count, Vec2 n, d
 #endif
 }
 
+// The first j < count (even) with proj[j] == value, 0 if none; as bits, for no branch per vertex (where the
+// deepest vertex lies is as good as random to a branch predictor).
+inline int first_equal(const double* proj, int count, double value) {
+  unsigned bits = 0;
+#ifdef __SSE2__
+  const __m128d v = _mm_set1_pd(value);
+  for (int j = 0; j < count; j += 2)
+    bits |= static_cast<unsigned>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_load_pd(proj + j), v))) << j;
+#else
+  for (int j = 0; j < count; ++j) bits |= static_cast<unsigned>(proj[j] == value) << j;
+#endif
+  return bits != 0 ? __builtin_ctz(bits) : 0;
+}
+
 // The vertex of `b` deepest along n (smallest b_j . n) and its projection, by scanning every vertex.
 inline int deepest_vertex(const ConvexCore& b, Vec2 n, double& projection) {
   int best = 0;
@@ -151,8 +165,7 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
       best_buffer = 0;
       best_lowest = project_all(x, y, padded, a.normals[best.edge], proj[0]);
     }
-    best.support = 0;
-    while (best.support + 1 < b.count && proj[best_buffer][best.support] != best_lowest) ++best.support;
+    best.support = first_equal(proj[best_buffer], padded, best_lowest);
     return best;
   }
   double projection = 0.0;
