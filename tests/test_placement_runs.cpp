@@ -1,0 +1,84 @@
+// The polygons' coordinate runs (placement.hpp, PlacedShape::xy) that the separating axes read in place of
+// a copy of the vertices per pair: the manifold of two placed stones is the same read either way.
+//
+// Held to: the runs hold the placed world vertices, x's then y's, each padded with vertex 0 to an even
+// count, at world_xy_start(scene, p), 16-byte aligned, without overlapping the next polygon's; the
+// contact manifold (convex_manifold.hpp: points, normals, overlaps, weights, sharing data) of random
+// stone pairs at random poses, apart, touching and overlapping, is bit for bit the same with the runs as
+// without them (memcmp), since both scan the same numbers in the same order.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <random>
+
+#include "ballast/ballast_stones.hpp"
+#include "detection/convex_manifold.hpp"
+#include "detection/narrow_phase.hpp"
+#include "detection/placement.hpp"
+#include "test_support.hpp"
+
+namespace dem2d {
+namespace {
+
+TEST(PlacementRuns, ManifoldReadsTheRunsAsTheVertices) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const StoneShapeSettings shape;
+  testing::SceneBuilder sb;
+  for (int i = 0; i < 2; ++i) {
+    const Stone st = random_stone(rng, 0.03 + 0.02 * u(rng), shape);
+    Shape s;
+    s.kind = ShapeKind::polygon;
+    s.radius_m = 5e-4;
+    s.vertices = st.ring;
+    sb.add({s});
+  }
+  const Scene& scene = sb.finalize();
+  BodyStateArray state = sb.state();
+  std::vector<Vec2> vertices(scene.total_polygon_vertices), normals(scene.total_polygon_vertices);
+  std::vector<double> runs(world_xy_size(scene));
+  int touching = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    double* x = state.position();
+    x[3] = 0.08 * (u(rng) - 0.5);  // body 1 about body 0, which stays at its centroid
+    x[4] = 0.08 * (u(rng) - 0.5);
+    x[2] = 2.0 * kPi * u(rng);
+    x[5] = 2.0 * kPi * u(rng);
+    PlacedShape placed[2], plain[2];
+    for (std::uint32_t p = 0; p < 2; ++p) {
+      place_primitive(scene, state.view(), p, vertices.data(), normals.data(), placed[p], runs.data());
+      plain[p] = placed[p];
+      plain[p].xy = nullptr;
+      const int count = placed[p].vertex_count, padded = (count + 1) & ~1;
+      ASSERT_EQ(placed[p].xy, runs.data() + world_xy_start(scene, p));
+      ASSERT_EQ(reinterpret_cast<std::uintptr_t>(placed[p].xy) % 16, 0u);
+      if (p == 0) {
+        ASSERT_LE(world_xy_start(scene, 0) + 2 * padded, world_xy_start(scene, 1));
+      }
+      for (int k = 0; k < padded; ++k) {
+        ASSERT_EQ(placed[p].xy[k], placed[p].vertices[k < count ? k : 0].x);
+        ASSERT_EQ(placed[p].xy[padded + k], placed[p].vertices[k < count ? k : 0].y);
+      }
+    }
+    for (const double reach_m : {1e-3, std::numeric_limits<double>::infinity()}) {
+      ContactPoint with[2], without[2];
+      ManifoldShare share_with, share_without;
+      std::memset(static_cast<void*>(with), 0, sizeof with);
+      std::memset(static_cast<void*>(without), 0, sizeof without);
+      std::memset(static_cast<void*>(&share_with), 0, sizeof share_with);
+      std::memset(static_cast<void*>(&share_without), 0, sizeof share_without);
+      const bool found_with = collide_convex(placed[0], placed[1], with, &share_with, reach_m);
+      const bool found_without = collide_convex(plain[0], plain[1], without, &share_without, reach_m);
+      ASSERT_EQ(found_with, found_without) << "trial " << trial;
+      if (!found_with) continue;
+      EXPECT_EQ(std::memcmp(with, without, sizeof with), 0) << "trial " << trial;
+      EXPECT_EQ(std::memcmp(&share_with, &share_without, sizeof share_with), 0) << "trial " << trial;
+      if (with[0].overlap_m > 0.0 || with[1].overlap_m > 0.0) ++touching;
+    }
+  }
+  EXPECT_GT(touching, 100);  // the poses reach contact often enough to mean something
+}
+
+}  // namespace
+}  // namespace dem2d
