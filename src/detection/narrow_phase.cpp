@@ -269,29 +269,37 @@ struct CoreBuffer {
   std::vector<Vec2> normals;  // a polygon placed without its normals
 };
 
-ConvexCore convex_core(const PlacedShape& s, CoreBuffer& buffer) {
+// A polygon's core as placed (its normals, when it has none, are the caller's to fill).
+ConvexCore polygon_core(const PlacedShape& s) {
   ConvexCore c;
-  c.radius_m = s.radius_m;
-  if (s.kind == ShapeKind::segment) {
-    buffer.ends[0] = s.p0;
-    buffer.ends[1] = s.p1;
-    segment_side_normals(s.p0, s.p1, buffer.sides);
-    c.vertices = buffer.ends;
-    c.normals = buffer.sides;
-    c.count = 2;
-    return c;
-  }
   c.vertices = s.vertices;
   c.count = s.vertex_count;
   c.normals = s.normals;
+  c.radius_m = s.radius_m;
   c.centre = s.centre;
   c.inradius_m = s.normals ? s.inradius_m : 0.0;
   c.xy = s.xy;
-  if (!c.normals) {
-    buffer.normals.resize(static_cast<std::size_t>(s.vertex_count));
-    polygon_edge_normals(s.vertices, s.vertex_count, buffer.normals.data());
-    c.normals = buffer.normals.data();
+  return c;
+}
+
+ConvexCore convex_core(const PlacedShape& s, CoreBuffer& buffer) {
+  if (s.kind == ShapeKind::polygon) {
+    ConvexCore c = polygon_core(s);
+    if (!c.normals) {
+      buffer.normals.resize(static_cast<std::size_t>(s.vertex_count));
+      polygon_edge_normals(s.vertices, s.vertex_count, buffer.normals.data());
+      c.normals = buffer.normals.data();
+    }
+    return c;
   }
+  ConvexCore c;
+  c.radius_m = s.radius_m;
+  buffer.ends[0] = s.p0;  // a segment
+  buffer.ends[1] = s.p1;
+  segment_side_normals(s.p0, s.p1, buffer.sides);
+  c.vertices = buffer.ends;
+  c.normals = buffer.sides;
+  c.count = 2;
   return c;
 }
 
@@ -353,18 +361,7 @@ bool collide_convex(const PlacedShape& a, const PlacedShape& b, ContactPoint* ou
   assert(contact_slot_count(a, b) == 2);
   if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals) {
     // Two placed polygons (the force pass's): their cores as placed, with no buffer.
-    const auto core = [](const PlacedShape& s) {
-      ConvexCore c;
-      c.vertices = s.vertices;
-      c.normals = s.normals;
-      c.count = s.vertex_count;
-      c.radius_m = s.radius_m;
-      c.centre = s.centre;
-      c.inradius_m = s.inradius_m;
-      c.xy = s.xy;
-      return c;
-    };
-    return convex_manifold(core(a), core(b), out, share, reach_m);
+    return convex_manifold(polygon_core(a), polygon_core(b), out, share, reach_m);
   }
   const bool point_a = a.kind == ShapeKind::segment && zero_length(a);
   const bool point_b = b.kind == ShapeKind::segment && zero_length(b);
