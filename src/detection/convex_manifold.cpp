@@ -79,6 +79,18 @@ inline ContactPoint core_contact(Vec2 x_a, double ra_m, double rb_m, Vec2 n, dou
   return c;
 }
 
+// A Vec2 that is not zeroed when made (Vec2 zeroes itself): the manifold's points are written before they
+// are read, and zeroing them for each pair costs a string store.
+struct UnsetVec2 {
+  double x, y;
+  UnsetVec2& operator=(Vec2 v) {
+    x = v.x;
+    y = v.y;
+    return *this;
+  }
+  operator Vec2() const { return {x, y}; }
+};
+
 inline double smoothstep01(double x) {
   if (x >= 1.0) return 1.0;
   if (x <= 0.0) return 0.0;
@@ -257,7 +269,7 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
   // the reference core (a clipped point on a slab plane, the foot of its end vertex).
   struct Side {
     bool present = false, moves = false;
-    Vec2 x_inc, x_ref, nrm, push;
+    UnsetVec2 x_inc, x_ref, nrm, push;
     double s = 0.0;
   } side[2];
   const double l0 = a.radius_m + b.radius_m;
