@@ -6,8 +6,9 @@
 //  - Continuity. While the cores are apart every manifold point is a point-to-line or point-to-point
 //    distance of the cores (overlap 1-Lipschitz in the motion of the vertices, times at most
 //    1 / cos(angle) for a clipped point sliding along an inclined incident edge), its push (direction and
-//    scale of its force) turns by at most h / d for a core distance d and by the clipped push's ramp,
-//    (3/2) h tan(angle) / L0, and its weight moves by at most (3/4) dL / L0 (convex_manifold.hpp). So the
+//    scale of its force) turns by at most h / d for a core distance d (a clipped point's push steps from
+//    n to m where an end of its incident edge crosses a slab plane: one of the jumps counted below), and
+//    its weight moves by at most (3/4) dL / L0 (convex_manifold.hpp). So the
 //    manifold's force per unit stiffness, F = sum over points in contact of w push delta, moves by at most
 //    K h per step, h the largest displacement of a vertex: with overlaps below 1 mm, d >= 0.1 mm,
 //    L0 = 1 mm, incident edges within 70 degrees of the face, K < 25; K = 50 is held. A jump (a point
@@ -36,12 +37,19 @@
 //    sees the reference face switch between the two (the deepest overlap continuous, convex_manifold.hpp
 //    step 5). Both paths hold |E_s(end) - E_s(start) + W| to 1e-4 of E_s (W by the trapezoid over 1 um
 //    steps, whose own error is ~1e-8 of it).
+//  - A potential's gradient. Frictionless, the manifold's forces are those of the stored energy
+//    E_s(q) = sum over points of w kn delta^2 / 2 (weights and sharing included): the pass's generalized
+//    force on B is -dE_s/dq_B for its x, y and rotation. Held at random placements of ballast stones whose
+//    two points share the stiffness (a corner near a face's end, the clipped points' regime), against
+//    central differences of E_s (step 1e-9 m; their error ~1e-10 of the force), to 1e-6 of the force.
+//    Round a closed path near a face's end (a corner and a clipped point sharing) the forces do no work.
 //  - Hand-over. A corner on a face whose incident edge turns from one of its sides to the other moves from
 //    one slot to the other; its shear spring (ks u_s) must move with it: the shear force after the turn is
 //    the one before plus ks times the increment of that step.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -171,6 +179,25 @@ TEST(ConvexManifold, OrbitWithCoresApartIsContinuous) {
   EXPECT_LE(jumps, checked / 100000);
 }
 
+// A contact list of the scene with a 20 mm skin: the pairs of a path of positions set by a test, built once.
+ContactList wide_list(const Scene& scene, const BodyStateArray& state) {
+  ContactList list;
+  list.skin_m = 0.02;
+  std::vector<ContactHistory> history;
+  list.build(scene, state.view(), history);
+  return list;
+}
+
+// The pass's forces and energy at a state, its contacts recorded.
+ForceResult recorded_forces(const Scene& scene, const BodyStateArray& state, const ContactList& list,
+                            ForceWorkspace& ws) {
+  ForceRequest req;
+  req.record_contacts = true;
+  ForceResult res;
+  evaluate_forces(scene, state.view(), list, req, ws, res);
+  return res;
+}
+
 // Two free stones in the plane, no gravity, the ballast's material without damping.
 struct Pair {
   testing::SceneBuilder sb;
@@ -196,6 +223,13 @@ struct Pair {
     s.radius_m = rounding_m;
     s.vertices = placed_ring(ring, at, theta);
     return sb.add({s}, velocity, 0.0, fixed);
+  }
+  // Without friction or shear spring: the stored energy is the normal springs' alone.
+  static Pair frictionless() {
+    Pair p;
+    p.sb.scene.material.friction_angle_deg = 0.0;
+    p.sb.scene.material.shear_stiffness_n_m = 0.0;
+    return p;
   }
   std::vector<Vec2> world_ring(const Scene& scene, const BodyStateArray& state, std::size_t body) const {
     return placed_ring(scene.bodies[body].shapes[0].vertices, state.view().x(body), state.view().theta(body));
@@ -321,19 +355,14 @@ TEST(ConvexManifold, StonePressedAtTenTimesTheBallastForceIsHeld) {
 // step): E_s + W is held to 1e-4 of E_s. That needs the sharing's own force (convex_manifold.hpp): without
 // it the path loses one point's kn delta^2 / 2 uncounted, half of E_s (checked: 0.5 of it).
 TEST(ConvexManifold, FaceSlidingOffACornerClosesTheLedger) {
-  Pair p;
-  p.sb.scene.material.friction_angle_deg = 0.0;
-  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  Pair p = Pair::frictionless();
   const double a = 0.02, depth = 1e-4;
   p.add(rectangle(0.05, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0, corner at x = 0.05
   const std::size_t b = p.add(rectangle(a, a), {0.06, a + 2 * p.rounding_m - depth}, 0.0, {});
   const Scene& scene = p.sb.finalize();
   BodyStateArray s = p.sb.state();
   const double x0 = s.view().x(b).x;
-  ContactList list;
-  list.skin_m = 0.02;
-  std::vector<ContactHistory> history;
-  list.build(scene, s.view(), history);
+  const ContactList list = wide_list(scene, s);
   ForceWorkspace ws;
   auto sample = [&](double x, double& energy, double& fx) {
     s.position()[3 * b] = x0 + x;
@@ -370,19 +399,14 @@ TEST(ConvexManifold, FaceSlidingOffACornerClosesTheLedger) {
 // deepest overlap moves by the step's motion only, and E_s + W by at most 1e-4 of E_s: the two faces'
 // manifolds differ by O(tilt^2) (2e-4) at the switch.
 TEST(ConvexManifold, ReferenceFaceSwitchWithCoresOverlappingClosesTheLedger) {
-  Pair p;
-  p.sb.scene.material.friction_angle_deg = 0.0;
-  p.sb.scene.material.shear_stiffness_n_m = 0.0;
+  Pair p = Pair::frictionless();
   const double a = 0.02, tilt = 0.02, depth = 2e-3;
   p.add(rectangle(a, a), {0.0, 0.0}, 0.0, {}, true);
   const std::size_t b = p.add(rectangle(a, a), {0.0, 2 * a + 2 * p.rounding_m - depth}, 0.0, {});
   const Scene& scene = p.sb.finalize();
   BodyStateArray s = p.sb.state();
   const Vec2 start = s.view().x(b);
-  ContactList list;
-  list.skin_m = 0.02;
-  std::vector<ContactHistory> history;
-  list.build(scene, s.view(), history);
+  const ContactList list = wide_list(scene, s);
   ForceWorkspace ws;
   struct Sample {
     double energy = 0.0, fx = 0.0, deepest = 0.0, side = 0.0;
@@ -390,10 +414,7 @@ TEST(ConvexManifold, ReferenceFaceSwitchWithCoresOverlappingClosesTheLedger) {
   auto sample = [&](double x) {
     s.position()[3 * b] = start.x + x;
     s.position()[3 * b + 2] = tilt;
-    ForceRequest req;
-    req.record_contacts = true;
-    ForceResult res;
-    evaluate_forces(scene, s.view(), list, req, ws, res);
+    const ForceResult res = recorded_forces(scene, s, list, ws);
     Sample out;
     out.energy = res.spring_energy_j;
     out.fx = res.generalized_force[3 * b];
@@ -424,6 +445,112 @@ TEST(ConvexManifold, ReferenceFaceSwitchWithCoresOverlappingClosesTheLedger) {
   EXPECT_TRUE(cores_overlapped);
   EXPECT_GE(switches, 1);
   EXPECT_LE(std::abs(prev.energy - e0 + work), 1e-4 * e0);
+}
+
+// Frictionless, E_s(q) is the potential of the manifold's forces (header comment): F_B = -grad_B E_s at
+// placements where the two points share the stiffness, the regime of the clipped points (short cut edges
+// near a face's end). A push blended from n to m along a clipped point's edge, no gradient, missed it by up
+// to 60 % of the force at such placements.
+TEST(ConvexManifold, ForcesAreTheGradientOfTheStoredEnergyWhereThePointsShare) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const StoneShapeSettings shape;
+  int checked = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 4000 && checked < 100; ++trial) {
+    const Stone sa = random_stone(rng, 0.03, shape), sb = random_stone(rng, 0.04, shape);
+    const double phi = 2.0 * kPi * u(rng), theta = 2.0 * kPi * u(rng);
+    const double gap = 5e-4 * (0.7 + 1.2 * u(rng));  // cores apart, overlaps up to 0.65 mm
+    const Vec2 dir{std::cos(phi), std::sin(phi)};
+    Pair p = Pair::frictionless();
+    p.add(sa.ring, {}, 0.0, {}, true);
+    const std::size_t b =
+        p.add(sb.ring, dir * distance_for_gap(sa.ring, sb.ring, theta, dir, {}, gap), theta, {});
+    const Scene& scene = p.sb.finalize();
+    const BodyStateArray s0 = p.sb.state();
+    const ContactList list = wide_list(scene, s0);
+    ForceWorkspace ws;
+    struct Sample {
+      double energy = 0.0;
+      double force[3] = {0.0, 0.0, 0.0};
+      bool shared = false;
+    };
+    const auto sample = [&](int dof, double delta) {
+      BodyStateArray s = s0;
+      if (dof >= 0) s.position()[3 * b + static_cast<std::size_t>(dof)] += delta;
+      const ForceResult res = recorded_forces(scene, s, list, ws);
+      Sample out;
+      out.energy = res.spring_energy_j;
+      for (std::size_t d = 0; d < 3; ++d) out.force[d] = res.generalized_force[3 * b + d];
+      for (const ContactRecord& c : res.contacts)
+        out.shared = out.shared || (c.stiffness_weight > 0.5 && c.stiffness_weight < 1.0);
+      return out;
+    };
+    const Sample at = sample(-1, 0.0);
+    if (!at.shared) continue;
+    ++checked;
+    const double arm_m = 0.03;  // the rotation's derivative per radian, scaled to a force by 1 / arm
+    const double step[3] = {1e-9, 1e-9, 1e-9 / arm_m};
+    double mismatch = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const double gradient = (sample(d, step[d]).energy - sample(d, -step[d]).energy) / (2.0 * step[d]);
+      mismatch += std::abs(at.force[d] + gradient) * (d == 2 ? 1.0 / arm_m : 1.0);
+    }
+    const double scale = std::hypot(at.force[0], at.force[1]) + std::abs(at.force[2]) / arm_m;
+    worst = std::max(worst, mismatch / scale);
+    EXPECT_LE(mismatch, 1e-6 * scale) << "trial " << trial;
+  }
+  EXPECT_GE(checked, 100);
+  RecordProperty("worst_relative_mismatch", std::to_string(worst));
+}
+
+// Frictionless, a conservative contact does no work round a closed path. B, a square turned by 0.3 rad, has
+// its lowest corner 0.2 mm deep on A's top face, 0.5 mm inside the face's end: its incident edge leaves the
+// slab there, so the manifold is that corner and a clipped point on the end plane sharing the stiffness.
+// B is moved round a closed loop in (x, y, theta) (0.3 mm, 0.03 mm, 1 mrad amplitudes, 20,000 steps) that
+// keeps both: the work W of the pass's forces on B (the trapezoid, its error ~1e-8 of E_s measured) is held
+// to 1e-6 of the largest E_s. A push blended from n to m along the clipped point's edge did W = -2.8e-2 of
+// it.
+TEST(ConvexManifold, ClosedPathNearAFaceEndDoesNoWork) {
+  Pair p = Pair::frictionless();
+  const double a = 0.02, tilt = 0.3;
+  p.add(rectangle(0.05, 0.02), {0.0, -0.02}, 0.0, {}, true);  // top face y = 0, its end at x = 0.05
+  const Vec2 corner = rotate(Vec2{-a, -a}, tilt);             // B's lowest vertex, from its centre
+  const std::size_t b = p.add(rectangle(a, a), Vec2{0.05 - 5e-4, 2 * p.rounding_m - 2e-4} - corner, tilt, {});
+  const Scene& scene = p.sb.finalize();
+  BodyStateArray s = p.sb.state();
+  const Vec2 x0 = s.view().x(b);
+  const ContactList list = wide_list(scene, s);
+  ForceWorkspace ws;
+  const auto q_of = [&](double phi) {
+    return std::array<double, 3>{x0.x + 3e-4 * std::sin(phi), x0.y + 3e-5 * std::sin(2.0 * phi),
+                                 1e-3 * (std::sin(phi + 1.0) - std::sin(1.0))};
+  };
+  double lowest_weight = 1.0;
+  const auto sample = [&](const std::array<double, 3>& q, double& energy, std::array<double, 3>& force) {
+    for (std::size_t d = 0; d < 3; ++d) s.position()[3 * b + d] = q[d];
+    const ForceResult res = recorded_forces(scene, s, list, ws);
+    energy = res.spring_energy_j;
+    for (std::size_t d = 0; d < 3; ++d) force[d] = res.generalized_force[3 * b + d];
+    for (const ContactRecord& c : res.contacts) lowest_weight = std::min(lowest_weight, c.stiffness_weight);
+  };
+  const int steps = 20000;
+  std::array<double, 3> q_prev = q_of(0.0), f_prev;
+  double e_prev, e_max = 0.0, work = 0.0;
+  sample(q_prev, e_prev, f_prev);
+  const double e0 = e_prev;
+  for (int k = 1; k <= steps; ++k) {
+    const std::array<double, 3> q = q_of(2.0 * kPi * k / steps);
+    std::array<double, 3> f;
+    sample(q, e_prev, f);
+    for (std::size_t d = 0; d < 3; ++d) work += 0.5 * (f_prev[d] + f[d]) * (q[d] - q_prev[d]);
+    e_max = std::max(e_max, e_prev);
+    f_prev = f;
+    q_prev = q;
+  }
+  EXPECT_LT(lowest_weight, 0.75);  // the two points share the stiffness
+  EXPECT_NEAR(e_prev, e0, 1e-9 * e0);
+  EXPECT_LE(std::abs(work), 1e-6 * e_max);
 }
 
 // A corner of B on A's top face, B a square turned by 45 degrees about it: at exactly 45 degrees the two
