@@ -25,7 +25,7 @@ void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws,
                  std::size_t end) {
   for (std::size_t p = begin; p < end; ++p)
     place_primitive(scene, state, static_cast<std::uint32_t>(p), ws.world_vertices.data(),
-                    ws.world_normals.data(), ws.placed[p]);
+                    ws.world_normals.data(), ws.placed[p], ws.world_xy.data());
 }
 
 // The kinematics of a contact point cp between bodies a and b (b unused for a wall): arms from the
@@ -110,6 +110,7 @@ inline PlacedShape shifted(const PlacedShape& s, Vec2 shift_m, ShiftedVertices& 
   out.p0 = s.p0 + shift_m;
   out.p1 = s.p1 + shift_m;
   out.centre = s.centre + shift_m;
+  out.xy = nullptr;
   if (s.vertices && s.vertex_count > 0) {
     const auto count = static_cast<std::size_t>(s.vertex_count);
     Vec2* v = room.fixed.data();
@@ -594,6 +595,11 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
   const bool increment = request.form == ShearForm::increment;
   const BoundaryState* const bs = ctx.boundary;
   ShiftedVertices shifted_vertices;
+  // Written before they are read for each group that uses them (not cleared per group: a polygon pair's
+  // are large).
+  ContactPoint single;
+  ManifoldShare share;
+  PlacedShape local_a, local_b;
 
   std::size_t k = begin;
   while (k < end) {
@@ -604,10 +610,8 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
     const std::uint32_t a = head.key.body_a;
     const std::uint32_t b = head.key.body_b;
     const ContactPoint* contact_points;
-    ContactPoint single;
     SlotImage image;  // B's periodic image (pairs), zero without one
     bool manifold = false;
-    ManifoldShare share;
     if (ctx.circle_radius && count == 1) {
       // Circles only: centres and radii from compact arrays.
       const Vec2 xa = ctx.circle_centre[head.primitive_a];
@@ -634,7 +638,6 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
       }
       contact_points = &single;
     } else {
-      PlacedShape local_a, local_b;
       const PlacedShape* pa = ctx.placed + head.primitive_a;
       const PlacedShape* pb = wall ? nullptr : ctx.placed + head.primitive_b;
       if (ctx.circle_radius) {  // nothing was placed
@@ -987,6 +990,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     ws.placed.resize(scene.primitives.size());
     ws.world_vertices.resize(scene.total_polygon_vertices);
     ws.world_normals.resize(scene.total_polygon_vertices);
+    ws.world_xy.resize(scene.total_polygon_vertices > 0 ? world_xy_size(scene) : 0);
   } else if (!disc_kernel) {
     ws.circle_centre_m.resize(scene.primitives.size());
   }

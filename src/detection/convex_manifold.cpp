@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #ifdef __SSE2__
@@ -40,6 +41,20 @@ inline double project_all(const double* x, const double* y, int count, Vec2 n, d
 #endif
 }
 
+// The first j < count (even) with proj[j] == value, 0 if none; as bits, for no branch per vertex (where the
+// deepest vertex lies is as good as random to a branch predictor).
+inline int first_equal(const double* proj, int count, double value) {
+  unsigned bits = 0;
+#ifdef __SSE2__
+  const __m128d v = _mm_set1_pd(value);
+  for (int j = 0; j < count; j += 2)
+    bits |= static_cast<unsigned>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_load_pd(proj + j), v))) << j;
+#else
+  for (int j = 0; j < count; ++j) bits |= static_cast<unsigned>(proj[j] == value) << j;
+#endif
+  return bits != 0 ? __builtin_ctz(bits) : 0;
+}
+
 // The vertex of `b` deepest along n (smallest b_j . n) and its projection, by scanning every vertex.
 inline int deepest_vertex(const ConvexCore& b, Vec2 n, double& projection) {
   int best = 0;
@@ -63,6 +78,18 @@ inline ContactPoint core_contact(Vec2 x_a, double ra_m, double rb_m, Vec2 n, dou
   c.point = x_a + n * (ra_m - 0.5 * c.overlap_m);
   return c;
 }
+
+// A Vec2 that is not zeroed when made (Vec2 zeroes itself): the manifold's points are written before they
+// are read, and zeroing them for each pair costs a string store.
+struct UnsetVec2 {
+  double x, y;
+  UnsetVec2& operator=(Vec2 v) {
+    x = v.x;
+    y = v.y;
+    return *this;
+  }
+  operator Vec2() const { return {x, y}; }
+};
 
 inline double smoothstep01(double x) {
   if (x >= 1.0) return 1.0;
@@ -89,36 +116,68 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
     // for stones (5 to 8 vertices) far cheaper than a walk, whose steps a processor cannot predict. b's
     // vertices are padded with copies of vertex 0 to an even count; the first smallest projection and the
     // first largest separation win, as the walk's do.
-    alignas(16) double x[kScanVertices + 2], y[kScanVertices + 2], proj[kScanVertices + 2] = {};
+    alignas(16) double copy[2 * (kScanVertices + 2)];
+    // The projections of the best edge so far and of the edge being scanned: the deepest vertex is read
+    // from the best one's at the end, without projecting again.
+    alignas(16) double proj[2][kScanVertices + 2];
+    int best_buffer = -1;
+    double best_lowest = 0.0;
     const int padded = (b.count + 1) & ~1;
-    for (int j = 0; j < padded; ++j) {
-      const Vec2 v = b.vertices[j < b.count ? j : 0];
-      x[j] = v.x;
-      y[j] = v.y;
+    if (!b.xy) {
+      for (int j = 0; j < padded; ++j) {
+        const Vec2 v = b.vertices[j < b.count ? j : 0];
+        copy[j] = v.x;
+        copy[padded + j] = v.y;
+      }
     }
+    const double* x = b.xy ? b.xy : copy;
+    const double* y = x + padded;
     // An edge of a facing away from b's centre (n . (c_b - c_a) <= 0) separates b by at most -d, d the
     // distance of c_a from its line (b's centre is a mean of b's vertices, so some vertex lies no further
     // out), so it cannot be the largest once that is above -(a's inradius): skipped, and all are scanned
     // only when the largest of the others is not (cores deeply interpenetrating).
+    // The edges to scan as bits (edge i: bit i), the facing ones found without a branch per edge: which
+    // edges face b is as good as random to a processor's branch predictor, and its wrong guesses cost more
+    // than the few instructions the bits add.
     const bool facing_only = a.inradius_m > 0.0 && b.inradius_m > 0.0;
     const Vec2 toward = b.centre - a.centre;
+    const bool by_mask = a.count <= 64;
+    const std::uint64_t every =
+        by_mask ? (a.count == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << a.count) - 1) : 0;
+    std::uint64_t facing = every;
+    if (facing_only && by_mask) {
+      facing = 0;
+      for (int i = 0; i < a.count; ++i)
+        facing |= static_cast<std::uint64_t>(dot(a.normals[i], toward) > 0.0) << i;
+    }
     for (int pass = facing_only ? 0 : 1; pass < 2; ++pass) {
-      for (int i = 0; i < a.count; ++i) {
+      std::uint64_t left = pass == 0 ? facing : every;
+      for (int i = 0; by_mask ? left != 0 : i < a.count; ++i) {
+        if (by_mask) {
+          i = __builtin_ctzll(left);
+          left &= left - 1;
+        }
         const Vec2 n = a.normals[i];
-        if (pass == 0 && !(dot(n, toward) > 0.0)) continue;
-        const double sep = project_all(x, y, padded, n, proj) - dot(a.vertices[i], n);
+        if (!by_mask && pass == 0 && !(dot(n, toward) > 0.0)) continue;
+        const int buffer = best_buffer == 0 ? 1 : 0;
+        const double lowest = project_all(x, y, padded, n, proj[buffer]);
+        const double sep = lowest - dot(a.vertices[i], n);
         if (sep > best.separation_m) {
           best.separation_m = sep;
           best.edge = i;
-          if (sep > stop_above_m) break;
+          best_buffer = buffer;
+          best_lowest = lowest;
+          if (sep > stop_above_m) return best;  // apart: the caller reads no deepest vertex
         }
       }
       if (pass == 1 || best.separation_m >= -a.inradius_m) break;
       best.separation_m = -std::numeric_limits<double>::infinity();  // scan them all
     }
-    const double lowest = project_all(x, y, padded, a.normals[best.edge], proj);
-    best.support = 0;
-    while (proj[best.support] != lowest) ++best.support;
+    if (best_buffer < 0) {  // no separation above -infinity (not finite data)
+      best_buffer = 0;
+      best_lowest = project_all(x, y, padded, a.normals[best.edge], proj[0]);
+    }
+    best.support = first_equal(proj[best_buffer], padded, best_lowest);
     return best;
   }
   double projection = 0.0;
@@ -210,7 +269,7 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
   // the reference core (a clipped point on a slab plane, the foot of its end vertex).
   struct Side {
     bool present = false, moves = false;
-    Vec2 x_inc, x_ref, nrm, push;
+    UnsetVec2 x_inc, x_ref, nrm, push;
     double s = 0.0;
   } side[2];
   const double l0 = a.radius_m + b.radius_m;

@@ -75,6 +75,7 @@ struct ConvexCore {
   double radius_m = 0.0;           // rounding
   Vec2 centre;                     // a point inside (PlacedShape::centre)
   double inradius_m = 0.0;         // least distance from centre to the edges' lines; 0: unknown
+  const double* xy = nullptr;      // optional: PlacedShape::xy
 };
 
 // Signed core distance along the best separating axis of A's edges: the largest over A's edges of the
@@ -84,7 +85,8 @@ struct AxisSeparation {
   int edge = 0;
   int support = 0;
 };
-// stop_above_m: return as soon as some edge separates them by more (its separation is then the result).
+// stop_above_m: return as soon as some edge separates them by more (its separation is then the result;
+// support is not looked for).
 AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b,
                               double stop_above_m = std::numeric_limits<double>::infinity());
 
