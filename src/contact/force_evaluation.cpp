@@ -11,6 +11,7 @@
 
 #include "contact/disc_force_lanes.hpp"
 #include "contact/disc_force_pass.hpp"
+#include "contact/manifold_hand_over.hpp"
 #include "contact/skip_runs.hpp"
 #include "detection/convex_manifold.hpp"
 #include "detection/placement.hpp"
@@ -509,50 +510,6 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
     if (share.along_s[s] == 0.0) continue;
     const Vec2 push_on_b = cp[s].normal * cp[s].spring_force_scale;
     add_group_force(ctx, pair, group, s, cp[s].point, push_on_b * (-g * share.along_s[s]), acc);
-  }
-}
-
-// Hand-over within a manifold pair (polygon-polygon, polygon-segment; convex_manifold.hpp), increment form:
-// its two slots are the points in the order of t, and one touching can pass from one slot to the other, so
-// its shear spring (ks u_s^2 / 2 of stored energy) and the forces the trapezoid still owes move with it:
-//  - the lone vertex-vertex point of a face that has slid off a corner (the other slot has no point): the
-//    two points met there sharing kn / 2 each, so the lone one continues from both, u_s their mean (the same
-//    shear force ks u_s) and the forces their sum;
-//  - a point that left its slot while the other slot, without history, came into contact: a corner that
-//    stays on a face while the incident edge turns from one side of it to the other changes slots so.
-// (A point that lifts off as the other lands within the same step is taken for one touching too; both
-// carry little force then.) The rate form keeps u_s in the integrator's state and does no hand-over.
-// The rolling part's history (rolling) moves as the shear spring's: a slot's own is kept on a meeting (the
-// other's angle and dashpot moment end there), and moves with a touching that changes slots.
-inline void hand_over_manifold(const ContactPoint* cp, ContactHistory* prev, RollingHistory* rolling) {
-  const bool had[2] = {has_history(prev[0]), has_history(prev[1])};
-  for (int keep = 0; keep < 2; ++keep) {
-    const int other = 1 - keep;
-    if (cp[other].overlap_m == kNoContact && had[other] && cp[keep].overlap_m != kNoContact) {
-      if (had[keep]) {
-        prev[keep].shear.displacement_m =
-            0.5 * (prev[keep].shear.displacement_m + prev[other].shear.displacement_m);
-        prev[keep].dashpot.normal_force_n += prev[other].dashpot.normal_force_n;
-        prev[keep].dashpot.shear_force_n += prev[other].dashpot.shear_force_n;
-        prev[keep].shear.spring_force_n += prev[other].shear.spring_force_n;
-      } else {
-        prev[keep] = prev[other];
-        rolling[keep] = rolling[other];
-      }
-      prev[other] = ContactHistory{};
-      rolling[other] = RollingHistory{};
-      return;
-    }
-  }
-  for (int from = 0; from < 2; ++from) {
-    const int to = 1 - from;
-    if (had[from] && !had[to] && !(cp[from].overlap_m > 0.0) && cp[to].overlap_m > 0.0) {
-      prev[to] = prev[from];
-      prev[from] = ContactHistory{};
-      rolling[to] = rolling[from];
-      rolling[from] = RollingHistory{};
-      return;
-    }
   }
 }
 
