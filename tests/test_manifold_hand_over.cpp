@@ -66,10 +66,10 @@ TEST(ManifoldHandOver, MergeOfCoincidentPointsKeepsTheShearEnergy) {
 }
 
 // The lone point of a vertex pressed into a vertex becomes two coincident points as the cores part (weight
-// 1/2), or two nearly coincident ones (0.505): the new one (no history) and the old one share its spring.
+// 1/2, or 0.5 + 5e-7 at L / L0 = 6e-4): the new one (no history) and the old one share its spring.
 TEST(ManifoldHandOver, SplitIntoCoincidentPointsKeepsTheShearEnergy) {
   for (const int lone : {0, 1})
-    for (const double w : {0.5, 0.505}) {
+    for (const double w : {0.5, 0.5 + 5e-7}) {
       ContactHistory h[2];
       h[lone] = sticking(2.5e-5, 1.0);
       ContactPoint before[2] = {point(1.0), point(1.0)};
@@ -86,16 +86,20 @@ TEST(ManifoldHandOver, SplitIntoCoincidentPointsKeepsTheShearEnergy) {
     }
 }
 
-// A partner that comes into contact away from the point (its weight above 1/2) starts its own spring from
-// zero: the touching point's energy is its own, unchanged.
-TEST(ManifoldHandOver, PartnerLandingAwayStartsFromZero) {
-  ContactHistory h[2] = {sticking(2e-5, 0.8), ContactHistory{}};
-  const ContactPoint cp[2] = {point(0.8), point(0.8)};
-  const double e_before = shear_energy(h, cp);
-  RollingHistory rolling[2];
-  hand_over_manifold(cp, h, rolling);
-  EXPECT_EQ(h[1].shear.displacement_m, 0.0);
-  EXPECT_DOUBLE_EQ(shear_energy(h, cp), e_before);
+// A partner that was a point of the manifold out of contact and now touches, away from the point (weight
+// 0.8) or close to it (0.505, less deep), starts its own spring from zero: the weights did not change, so
+// the touching point's energy is the pair's, unchanged.
+TEST(ManifoldHandOver, PartnerLandingStartsFromZero) {
+  for (const double w : {0.8, 0.505}) {
+    ContactHistory h[2] = {sticking(2e-5, w), ContactHistory{}};
+    ContactPoint cp[2] = {point(w), point(w)};
+    cp[1].overlap_m = 0.9 * cp[0].overlap_m;
+    const double e_before = shear_energy(h, cp);
+    RollingHistory rolling[2];
+    hand_over_manifold(cp, h, rolling);
+    EXPECT_EQ(h[1].shear.displacement_m, 0.0);
+    EXPECT_DOUBLE_EQ(shear_energy(h, cp), e_before);
+  }
 }
 
 }  // namespace

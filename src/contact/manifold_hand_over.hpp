@@ -7,10 +7,10 @@
 //    (the other slot has no point). Their energy ks (u0^2 + u1^2) / 4 is kept by the lone point's
 //    u = sign(u0 + u1) sqrt((u0^2 + u1^2) / 2) (the mean would lose ks (u0 - u1)^2 / 8), which is their
 //    shear force's mean when u0 = u1; the forces owed are summed;
-//  - split: a lone point (weight 1) becomes two nearly coincident ones of weight w (about 1/2), the new
-//    one in the slot without history (born_beside): the old one keeps its u and the new one starts from
-//    u sqrt(1 / w - 1), u at w = 1/2, so ks u^2 / 2 is kept (a new spring from zero would lose half of
-//    it); the forces owed are shared in the ratio of the two springs;
+//  - split: a lone point (weight 1) becomes two coincident ones of weight w = 1/2, the new one in the slot
+//    without history (born_beside): the old one keeps its u and the new one starts from u sqrt(1 / w - 1),
+//    u at w = 1/2, so ks u^2 / 2 is kept (a new spring from zero would lose half of it); the forces owed
+//    are shared in the ratio of the two springs;
 //  - move: a point left its slot while the other slot, without history, came into contact (a corner that
 //    stays on a face while the incident edge turns from one side of it to the other changes slots so).
 //    (A point that lifts off as the other lands within the same step is taken for one touching too; both
@@ -29,13 +29,15 @@
 
 namespace dem2d {
 
-// Whether the new point of a split is born where the lone one was: both weights near 1/2 (the shared
-// stiffness's smoothstep at L / L0 below 0.08), and the new point at least half as deep (a partner that
-// lands away from the point grows from zero overlap instead).
+// Whether the new point of a split is born where the lone one is: both weights 1/2 (the shared
+// stiffness's smoothstep at L / L0 below 1e-3) and the same overlap (to 1e-9 of it). A partner that was
+// already a point of the manifold, out of contact, and now touches starts from zero instead (its weight
+// and the touching one's do not change, so the energy is continuous): two points that close share their
+// overlap, and touch together.
 inline bool born_beside(const ContactPoint& kept, const ContactPoint& born) {
-  constexpr double kNearlyCoincidentWeight = 0.51;
-  return kept.stiffness_weight <= kNearlyCoincidentWeight &&
-         born.stiffness_weight <= kNearlyCoincidentWeight && born.overlap_m >= 0.5 * kept.overlap_m;
+  constexpr double kCoincidentWeight = 0.5 + 1e-6;
+  return kept.stiffness_weight <= kCoincidentWeight && born.stiffness_weight <= kCoincidentWeight &&
+         std::abs(born.overlap_m - kept.overlap_m) <= 1e-9 * kept.overlap_m;
 }
 
 inline void hand_over_manifold(const ContactPoint* cp, ContactHistory* prev, RollingHistory* rolling) {
