@@ -35,8 +35,10 @@ struct Floor {
   double r = 0.05, mass = 0.0, mu = 0.0, cap = 0.0, kappa = 0.0, ks = 0.0, omega = 0.0;
 };
 
-// A disc resting on the floor (the scene above), launched at v0 along it.
-void build_floor(Floor& f, double v0) {
+constexpr double kFloorThicknessM = 0.02;
+
+// The floor's material, the box and gravity, and the fixed floor segment (top face at y = thick / 2).
+void add_floor(Floor& f) {
   Material& m = f.sb.scene.material;
   m.normal_stiffness_n_m = 1e6;
   m.shear_stiffness_n_m = 1e6 / 3.0;
@@ -46,8 +48,14 @@ void build_floor(Floor& f, double v0) {
   m.friction_angle_deg = 20.0;
   f.sb.scene.domain = {-50.0, 50.0, -50.0, 50.0};
   f.sb.scene.gravity_m_s2 = {0.0, -kG};
-  const double thick = 0.02;
-  f.sb.fixed_segment({-40.0, 0.0}, {40.0, 0.0}, thick);
+  f.sb.fixed_segment({-40.0, 0.0}, {40.0, 0.0}, kFloorThicknessM);
+}
+
+// A disc resting on the floor (the scene above), launched at v0 along it.
+void build_floor(Floor& f, double v0) {
+  add_floor(f);
+  const Material& m = f.sb.scene.material;
+  const double thick = kFloorThicknessM;
   f.mass = m.density_kg_m3 * M_PI * f.r * f.r;
   const double overlap = f.mass * kG / m.normal_stiffness_n_m;
   f.disc = f.sb.disc({0.0, f.r + 0.5 * thick - overlap}, f.r, {v0, 0.0});
@@ -290,17 +298,9 @@ TEST(ArkodeSwitches, FrictionlessGasBooksNoSlip) {
 
 TEST(ArkodeSwitches, SlidingBlockOnTwoManifoldPointsStopsAtTheClosedFormDistance) {
   Floor f;
-  Material& m = f.sb.scene.material;
-  m.normal_stiffness_n_m = 1e6;
-  m.shear_stiffness_n_m = 1e6 / 3.0;
-  m.normal_damping_ratio = 0.3;
-  m.shear_damping_ratio = -1.0;
-  m.shear_damping_n_s_m = 0.0;
-  m.friction_angle_deg = 20.0;
-  f.sb.scene.domain = {-50.0, 50.0, -50.0, 50.0};
-  f.sb.scene.gravity_m_s2 = {0.0, -kG};
-  const double thick = 0.02, side = 0.1, rounding = 0.001, v0 = 0.5;
-  f.sb.fixed_segment({-40.0, 0.0}, {40.0, 0.0}, thick);
+  add_floor(f);
+  const Material& m = f.sb.scene.material;
+  const double thick = kFloorThicknessM, side = 0.1, rounding = 0.001, v0 = 0.5;
   const double mass = m.density_kg_m3 * side * side;  // the core's; the rounding adds 4 %
   const double bottom = 0.5 * thick + rounding - mass * kG / m.normal_stiffness_n_m;
   Shape sq;
