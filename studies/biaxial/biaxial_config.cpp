@@ -31,7 +31,6 @@ std::vector<double> stresses_pa(StudyIni& ini, const std::string& key) {
 BiaxialSettings sample_settings(const BiaxialStudyConfig& config, const SampleCases& sample) {
   BiaxialSettings t = config.test;
   if (sample.cell_m > 0.0) t.cell_m = sample.cell_m;
-  if (sample.inertial_number > 0.0) t.inertial_number = sample.inertial_number;
   return t;
 }
 
@@ -83,8 +82,6 @@ BiaxialStudyConfig read_biaxial_config(const std::string& text) {
     s.confining_stresses_pa =
         ini.has(key + ".confining_stresses_kpa") ? stresses_pa(ini, key + ".confining_stresses_kpa") : common;
     if (ini.has(key + ".cell_size")) s.cell_m = ini.positive(key + ".cell_size");
-    if (ini.has(key + ".inertial_number"))
-      s.inertial_number = ini.in_range(key + ".inertial_number", 1e-6, 0.1);
     if (ini.has(key + ".rolling_friction"))
       s.sample.rolling_friction = ini.in_range(key + ".rolling_friction", 0.0, 2.0);
     known.push_back(s);

@@ -15,8 +15,7 @@ namespace dem2d::studies {
 struct SampleCases {
   BiaxialSample sample;
   std::vector<double> confining_stresses_pa;
-  double cell_m = 0.0;           // the sample's own cell size (sample.NAME.cell_size), 0: cell.size
-  double inertial_number = 0.0;  // its own shear.inertial_number (sample.NAME.inertial_number), 0: shear's
+  double cell_m = 0.0;  // the sample's own cell size (sample.NAME.cell_size), 0: cell.size
 };
 
 struct BiaxialStudyConfig {

@@ -182,10 +182,8 @@ std::string write_biaxial_outputs(const BiaxialStudyConfig& config, const std::v
   md << "), consolidated isotropically to sigma3 by the cell servo with contact "
      << "friction " << t.consolidation_friction_deg << " deg, then sheared at constant lateral stress to "
      << fixed(100.0 * t.axial_strain, 0) << " % axial strain at eps1_dot = I (1 - sin " << kMaxDilatancyDeg
-     << " deg) sqrt(sigma3 / rho) / (2 d50), I = " << t.inertial_number;
-  for (const SampleCases& c : config.samples)
-    if (c.inertial_number > 0.0) md << " (" << c.sample.name << ": " << c.inertial_number << ")";
-  md << ". kn = " << sci(t.material.normal_stiffness_n_m)
+     << " deg) sqrt(sigma3 / rho) / (2 d50), I = " << t.inertial_number
+     << ". kn = " << sci(t.material.normal_stiffness_n_m)
      << " N/m, ks = " << sci(t.material.shear_stiffness_n_m) << " N/m, damping ratio "
      << t.material.normal_damping_ratio << "; central difference at " << t.dt_factor
      << " of the critical step.\n\n"
