@@ -1,11 +1,13 @@
 // The polygons' coordinate runs (placement.hpp, PlacedShape::xy) that the separating axes read in place of
-// a copy of the vertices per pair: the manifold of two placed stones is the same read either way.
+// a copy of the vertices per pair, and the edge normals' runs (PlacedShape::nxy) that put the edges in
+// vector lanes (separating_axes_lanes.hpp): the manifold of two placed stones is the same read either way.
 //
 // Held to: the runs hold the placed world vertices, x's then y's, each padded with vertex 0 to an even
-// count, at world_xy_start(scene, p), 16-byte aligned, without overlapping the next polygon's; the
-// contact manifold (convex_manifold.hpp: points, normals, overlaps, weights, sharing data) of random
-// stone pairs at random poses, apart, touching and overlapping, is bit for bit the same with the runs as
-// without them (memcmp), since both scan the same numbers in the same order.
+// count, at world_xy_start(scene, p), 16-byte aligned, without overlapping the next polygon's, and the
+// normal runs the placed normals likewise; the contact manifold (convex_manifold.hpp: points, normals,
+// overlaps, weights, sharing data) of random stone pairs at random poses, apart, touching and
+// overlapping, is bit for bit the same with the runs (and the lanes, where the processor has them) as
+// without them (memcmp), since all scan the same products and sums, rounded alike.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -37,7 +39,7 @@ TEST(PlacementRuns, ManifoldReadsTheRunsAsTheVertices) {
   const Scene& scene = sb.finalize();
   BodyStateArray state = sb.state();
   std::vector<Vec2> vertices(scene.total_polygon_vertices), normals(scene.total_polygon_vertices);
-  std::vector<double> runs(world_xy_size(scene));
+  std::vector<double> runs(world_xy_size(scene)), normal_runs(world_xy_size(scene));
   int touching = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     double* x = state.position();
@@ -47,18 +49,23 @@ TEST(PlacementRuns, ManifoldReadsTheRunsAsTheVertices) {
     x[5] = 2.0 * kPi * u(rng);
     PlacedShape placed[2], plain[2];
     for (std::uint32_t p = 0; p < 2; ++p) {
-      place_primitive(scene, state.view(), p, vertices.data(), normals.data(), placed[p], runs.data());
+      place_primitive(scene, state.view(), p, vertices.data(), normals.data(), placed[p], runs.data(),
+                      normal_runs.data());
       plain[p] = placed[p];
       plain[p].xy = nullptr;
+      plain[p].nxy = nullptr;
       const int count = placed[p].vertex_count, padded = (count + 1) & ~1;
       ASSERT_EQ(placed[p].xy, runs.data() + world_xy_start(scene, p));
       ASSERT_EQ(reinterpret_cast<std::uintptr_t>(placed[p].xy) % 16, 0u);
+      ASSERT_EQ(placed[p].nxy, normal_runs.data() + world_xy_start(scene, p));
       if (p == 0) {
         ASSERT_LE(world_xy_start(scene, 0) + 2 * padded, world_xy_start(scene, 1));
       }
       for (int k = 0; k < padded; ++k) {
         ASSERT_EQ(placed[p].xy[k], placed[p].vertices[k < count ? k : 0].x);
         ASSERT_EQ(placed[p].xy[padded + k], placed[p].vertices[k < count ? k : 0].y);
+        ASSERT_EQ(placed[p].nxy[k], placed[p].normals[k < count ? k : 0].x);
+        ASSERT_EQ(placed[p].nxy[padded + k], placed[p].normals[k < count ? k : 0].y);
       }
     }
     for (const double reach_m : {1e-3, std::numeric_limits<double>::infinity()}) {

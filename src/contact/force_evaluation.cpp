@@ -26,7 +26,7 @@ void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws,
                  std::size_t end) {
   for (std::size_t p = begin; p < end; ++p)
     place_primitive(scene, state, static_cast<std::uint32_t>(p), ws.world_vertices.data(),
-                    ws.world_normals.data(), ws.placed[p], ws.world_xy.data());
+                    ws.world_normals.data(), ws.placed[p], ws.world_xy.data(), ws.world_nxy.data());
 }
 
 // The kinematics of a contact point cp between bodies a and b (b unused for a wall): arms from the
@@ -112,6 +112,7 @@ inline PlacedShape shifted(const PlacedShape& s, Vec2 shift_m, ShiftedVertices& 
   out.p1 = s.p1 + shift_m;
   out.centre = s.centre + shift_m;
   out.xy = nullptr;
+  out.nxy = nullptr;
   if (s.vertices && s.vertex_count > 0) {
     const auto count = static_cast<std::size_t>(s.vertex_count);
     Vec2* v = room.fixed.data();
@@ -948,6 +949,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
     ws.world_vertices.resize(scene.total_polygon_vertices);
     ws.world_normals.resize(scene.total_polygon_vertices);
     ws.world_xy.resize(scene.total_polygon_vertices > 0 ? world_xy_size(scene) : 0);
+    ws.world_nxy.resize(ws.world_xy.size());
   } else if (!disc_kernel) {
     ws.circle_centre_m.resize(scene.primitives.size());
   }

@@ -29,6 +29,7 @@ struct ForceWorkspace {
   std::vector<Vec2> world_vertices;
   std::vector<Vec2> world_normals;  // polygon edge normals, at the same offsets
   std::vector<double> world_xy;     // polygon vertices as coordinate runs (placement.hpp)
+  std::vector<double> world_nxy;    // their edge normals as runs, at the same offsets
   std::vector<PlacedShape> placed;
   std::vector<ContactPoint> scratch;
   // Threaded pass: per-thread scratch, per-slot forces and the body -> slot gather table (CSR, each

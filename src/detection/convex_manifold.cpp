@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "detection/separating_axes_lanes.hpp"
+
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
@@ -217,9 +219,11 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
 
 bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out, ManifoldShare* share,
                      double reach_m) {
-  const AxisSeparation sa = max_separation(a, b, reach_m);
+  // The same separations with the edges in vector lanes where the cores fit them (separating_axes_lanes.hpp).
+  const bool lanes = fits_axis_lanes(a) && fits_axis_lanes(b) && axis_lanes_supported();
+  const AxisSeparation sa = lanes ? max_separation_lanes(a, b, reach_m) : max_separation(a, b, reach_m);
   if (sa.separation_m > reach_m) return false;
-  const AxisSeparation sb = max_separation(b, a, reach_m);
+  const AxisSeparation sb = lanes ? max_separation_lanes(b, a, reach_m) : max_separation(b, a, reach_m);
   if (sb.separation_m > reach_m) return false;
   const bool flip = sb.separation_m > sa.separation_m;
   const ConvexCore& ref = flip ? b : a;

@@ -76,6 +76,7 @@ struct ConvexCore {
   Vec2 centre;                     // a point inside (PlacedShape::centre)
   double inradius_m = 0.0;         // least distance from centre to the edges' lines; 0: unknown
   const double* xy = nullptr;      // optional: PlacedShape::xy
+  const double* nxy = nullptr;     // optional: PlacedShape::nxy (with xy: separating_axes_lanes.hpp)
 };
 
 // Signed core distance along the best separating axis of A's edges: the largest over A's edges of the

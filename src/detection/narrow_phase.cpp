@@ -279,6 +279,7 @@ ConvexCore polygon_core(const PlacedShape& s) {
   c.centre = s.centre;
   c.inradius_m = s.normals ? s.inradius_m : 0.0;
   c.xy = s.xy;
+  c.nxy = s.nxy;
   return c;
 }
 

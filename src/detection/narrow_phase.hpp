@@ -55,6 +55,8 @@ struct PlacedShape {
   // Polygon: optional, the vertices' coordinates as runs, x's then y's, each padded with vertex 0 to an
   // even count, 16-byte aligned (placement.hpp); null: the separating axes copy them.
   const double* xy = nullptr;
+  // Polygon: optional, its edge normals as runs in the same layout (n_x's then n_y's, padded with normal 0).
+  const double* nxy = nullptr;
 };
 
 struct ContactPoint {

@@ -23,11 +23,12 @@ inline std::size_t world_xy_size(const Scene& scene) {
 
 // world_vertices and world_normals hold scene.total_polygon_vertices entries; world_xy (optional: null, or
 // world_xy_size(scene) doubles) gets the polygon's coordinate runs, which the separating axes read
-// (convex_manifold.hpp). A circle centred on its body's origin (every plain disc) is placed at the body's
-// position with no trigonometry: x + rotate(0) is x, so the result is the same.
+// (convex_manifold.hpp), and world_nxy (optional, with world_xy; as large) its edge normals' runs at the same
+// place (separating_axes_lanes.hpp). A circle centred on its body's origin (every plain disc) is placed at
+// the body's position with no trigonometry: x + rotate(0) is x, so the result is the same.
 inline void place_primitive(const Scene& scene, const StateView& state, std::uint32_t primitive,
                             Vec2* world_vertices, Vec2* world_normals, PlacedShape& out,
-                            double* world_xy = nullptr) {
+                            double* world_xy = nullptr, double* world_nxy = nullptr) {
   const PrimitiveRef& ref = scene.primitives[primitive];
   const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
   const Vec2 x = state.x(ref.body);
@@ -38,6 +39,7 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
   out.vertex_count = 0;
   out.inradius_m = 0.0;
   out.xy = nullptr;
+  out.nxy = nullptr;
   if (s.kind == ShapeKind::circle && s.p0.x == 0.0 && s.p0.y == 0.0) {
     out.p0 = x;
     out.p1 = x;  // unused for circles
@@ -68,6 +70,15 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
         xy[padded + k] = w.y;
       }
       out.xy = xy;
+      if (world_nxy) {
+        double* nxy = world_nxy + world_xy_start(scene, primitive);
+        for (std::size_t k = 0; k < padded; ++k) {
+          const Vec2 w = n[k < count ? k : 0];
+          nxy[k] = w.x;
+          nxy[padded + k] = w.y;
+        }
+        out.nxy = nxy;
+      }
     }
     out.vertex_count = static_cast<int>(s.vertices.size());
     out.centre = x;

@@ -1,0 +1,188 @@
+// The separating axes with A's edges in vector lanes (see separating_axes_lanes.hpp).
+#include "detection/separating_axes_lanes.hpp"
+
+#include <cassert>
+#include <stdexcept>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define DEM2D_AXIS_LANES 1
+#include <immintrin.h>
+#else
+#define DEM2D_AXIS_LANES 0
+#endif
+
+namespace dem2d {
+
+#if DEM2D_AXIS_LANES
+
+namespace {
+
+#define DEM2D_AVX2 __attribute__((target("avx2"), always_inline))
+
+// Lanes first .. first + 3 below count, as a mask.
+DEM2D_AVX2 inline __m256d lanes_below(int count, int first) {
+  const __m256i index = _mm256_setr_epi64x(first, first + 1, first + 2, first + 3);
+  return _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(count), index));
+}
+
+DEM2D_AVX2 inline __m256d load_lanes(const double* p, __m256d mask) {
+  return _mm256_maskload_pd(p, _mm256_castpd_si256(mask));
+}
+
+DEM2D_AVX2 inline __m256d dot_lanes(__m256d x, __m256d y, __m256d nx, __m256d ny) {
+  return _mm256_add_pd(_mm256_mul_pd(x, nx), _mm256_mul_pd(y, ny));
+}
+
+// The four lanes' largest (smallest), in every lane.
+DEM2D_AVX2 inline __m256d max_all(__m256d v) {
+  v = _mm256_max_pd(v, _mm256_permute2f128_pd(v, v, 1));
+  return _mm256_max_pd(v, _mm256_permute_pd(v, 5));
+}
+DEM2D_AVX2 inline __m256d min_all(__m256d v) {
+  v = _mm256_min_pd(v, _mm256_permute2f128_pd(v, v, 1));
+  return _mm256_min_pd(v, _mm256_permute_pd(v, 5));
+}
+
+// Lane bits of v > w (ordered: false for NaN).
+DEM2D_AVX2 inline unsigned bits_above(__m256d v, __m256d w) {
+  return static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(v, w, _CMP_GT_OQ)));
+}
+
+// The choice of the scalar scan among the edges in `choosable` (bits): an edge above stop ends it (the
+// first, with its separation); otherwise the first largest separation above -infinity. Returns false when
+// no edge was chosen.
+struct Choice {
+  bool stopped = false, found = false;
+  int edge = 0;
+  double separation_m = 0.0;
+};
+DEM2D_AVX2 inline Choice choose(const __m256d sep[2], unsigned choosable, double stop_above_m) {
+  Choice c;
+  const __m256d stop = _mm256_set1_pd(stop_above_m);
+  const unsigned above = (bits_above(sep[0], stop) | bits_above(sep[1], stop) << 4) & choosable;
+  alignas(32) double s[8];
+  if (above != 0) {
+    _mm256_store_pd(s, sep[0]);
+    _mm256_store_pd(s + 4, sep[1]);
+    c.stopped = c.found = true;
+    c.edge = __builtin_ctz(above);
+    c.separation_m = s[c.edge];
+    return c;
+  }
+  const __m256d lowest = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  const unsigned finite = (bits_above(sep[0], lowest) | bits_above(sep[1], lowest) << 4) & choosable;
+  if (finite == 0) return c;
+  const __m256d in0 = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
+      _mm256_and_si256(_mm256_set1_epi64x(finite), _mm256_setr_epi64x(1, 2, 4, 8)), _mm256_setzero_si256()));
+  const __m256d in1 = _mm256_castsi256_pd(
+      _mm256_cmpgt_epi64(_mm256_and_si256(_mm256_set1_epi64x(finite), _mm256_setr_epi64x(16, 32, 64, 128)),
+                         _mm256_setzero_si256()));
+  const __m256d s0 = _mm256_blendv_pd(lowest, sep[0], in0), s1 = _mm256_blendv_pd(lowest, sep[1], in1);
+  const __m256d best = max_all(_mm256_max_pd(s0, s1));
+  const unsigned equal =
+      (static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(s0, best, _CMP_EQ_OQ))) |
+       static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(s1, best, _CMP_EQ_OQ))) << 4) &
+      finite;
+  c.found = true;
+  c.edge = __builtin_ctz(equal);
+  c.separation_m = _mm256_cvtsd_f64(best);
+  return c;
+}
+
+// B's deepest vertex along A's edge normal (nx, ny): the first of its smallest projections (0 if none is,
+// for NaN), over the padded run as the scan reads it.
+DEM2D_AVX2 inline int deepest(const ConvexCore& b, double nx, double ny) {
+  const int padded = (b.count + 1) & ~1;
+  const __m256d in0 = lanes_below(padded, 0), in1 = lanes_below(padded, 4);
+  const __m256d inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+  const double* x = b.xy;
+  const double* y = b.xy + padded;
+  const __m256d vnx = _mm256_set1_pd(nx), vny = _mm256_set1_pd(ny);
+  const __m256d p0 = _mm256_blendv_pd(inf, dot_lanes(load_lanes(x, in0), load_lanes(y, in0), vnx, vny), in0);
+  const __m256d p1 =
+      _mm256_blendv_pd(inf, dot_lanes(load_lanes(x + 4, in1), load_lanes(y + 4, in1), vnx, vny), in1);
+  const __m256d lowest = min_all(_mm256_min_pd(p0, p1));
+  const unsigned equal = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p0, lowest, _CMP_EQ_OQ))) |
+                         static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p1, lowest, _CMP_EQ_OQ)))
+                             << 4;
+  return equal != 0 ? __builtin_ctz(equal) : 0;
+}
+
+__attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const ConvexCore& b,
+                                                    double stop_above_m) {
+  const int na = a.count, nb = b.count;
+  const int pa = (na + 1) & ~1, pb = (nb + 1) & ~1;
+  const __m256d in[2] = {lanes_below(na, 0), lanes_below(na, 4)};
+  __m256d nx[2], ny[2], sep[2];
+  const __m256d inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+  __m256d low[2] = {inf, inf};
+  for (int g = 0; g < 2; ++g) {
+    nx[g] = load_lanes(a.nxy + 4 * g, in[g]);
+    ny[g] = load_lanes(a.nxy + pa + 4 * g, in[g]);
+  }
+  const double* bx = b.xy;
+  const double* by = b.xy + pb;
+  if (na > 4) {
+    for (int j = 0; j < nb; ++j) {
+      const __m256d x = _mm256_broadcast_sd(bx + j), y = _mm256_broadcast_sd(by + j);
+      low[0] = _mm256_min_pd(low[0], dot_lanes(x, y, nx[0], ny[0]));
+      low[1] = _mm256_min_pd(low[1], dot_lanes(x, y, nx[1], ny[1]));
+    }
+  } else {
+    for (int j = 0; j < nb; ++j)
+      low[0] = _mm256_min_pd(
+          low[0], dot_lanes(_mm256_broadcast_sd(bx + j), _mm256_broadcast_sd(by + j), nx[0], ny[0]));
+  }
+  // s_i = min_j b_j . n_i - a_i . n_i; lanes past the last edge are never chosen.
+  for (int g = 0; g < 2; ++g) {
+    const __m256d offset =
+        dot_lanes(load_lanes(a.xy + 4 * g, in[g]), load_lanes(a.xy + pa + 4 * g, in[g]), nx[g], ny[g]);
+    sep[g] = _mm256_sub_pd(low[g], offset);
+  }
+  const unsigned every = (1u << na) - 1;
+  const bool facing_only = a.inradius_m > 0.0 && b.inradius_m > 0.0;
+  Choice c;
+  bool chosen = false;
+  if (facing_only) {
+    const Vec2 toward = b.centre - a.centre;
+    const __m256d tx = _mm256_set1_pd(toward.x), ty = _mm256_set1_pd(toward.y);
+    const __m256d zero = _mm256_setzero_pd();
+    const unsigned facing = (bits_above(dot_lanes(nx[0], ny[0], tx, ty), zero) |
+                             bits_above(dot_lanes(nx[1], ny[1], tx, ty), zero) << 4) &
+                            every;
+    c = choose(sep, facing, stop_above_m);
+    chosen = c.stopped || (c.found && c.separation_m >= -a.inradius_m);
+  }
+  if (!chosen) c = choose(sep, every, stop_above_m);
+  AxisSeparation best;
+  best.edge = c.edge;
+  best.separation_m = c.found ? c.separation_m : -std::numeric_limits<double>::infinity();
+  if (c.stopped) return best;  // apart: the caller reads no deepest vertex
+  const double* n = a.nxy;
+  best.support = deepest(b, n[best.edge], n[pa + best.edge]);
+  return best;
+}
+
+}  // namespace
+
+bool axis_lanes_supported() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b, double stop_above_m) {
+  assert(fits_axis_lanes(a) && fits_axis_lanes(b));
+  return scan(a, b, stop_above_m);
+}
+
+#else  // no AVX2 lanes for this compiler: max_separation() serves
+
+bool axis_lanes_supported() { return false; }
+
+AxisSeparation max_separation_lanes(const ConvexCore&, const ConvexCore&, double) {
+  throw std::logic_error("max_separation_lanes: not built for this compiler (axis_lanes_supported)");
+}
+
+#endif
+
+}  // namespace dem2d
