@@ -206,25 +206,28 @@ void book_rolling(const PassContext& ctx, std::size_t k, bool increment, const R
 
 // What a slot out of contact, with nothing to finish, writes: every per-slot output (no zero fill of
 // whole arrays beforehand).
+// Increment, Rolling: ctx.request->form and ctx.rolling as constants (the pass is instantiated per case).
+template <bool Increment, bool Rolling>
 inline void write_apart(const PassContext& ctx, std::size_t slot) {
   if (ctx.normal_force) ctx.normal_force[slot] = 0.0;
   if (ctx.shear_force) {
     ctx.shear_force[slot] = 0.0;
     ctx.phase[slot] = ContactPhase::apart;
   }
-  if (ctx.request->form == ShearForm::increment)
+  if (Increment)
     ctx.result->new_history[slot] = ContactHistory{};
   else
     ctx.shear_rate[slot] = 0.0;
   if (ctx.slot_active) ctx.slot_active[slot] = 0;
-  if (ctx.rolling) write_rolling_apart(ctx, slot);
+  if (Rolling) write_rolling_apart(ctx, slot);
 }
 
 // A pair slot found apart before the law runs (certainly out of reach, or no manifold point): what
 // write_apart() writes and, with the decision (rate form), that of a slot that stays apart (decide_apart)
 // from the branch it ran on and its u_s.
+template <bool Increment, bool Rolling>
 inline void write_apart_decided(const PassContext& ctx, std::size_t slot, Accumulator& acc) {
-  write_apart(ctx, slot);
+  write_apart<Increment, Rolling>(ctx, slot);
   if (!ctx.decision.next) return;
   const ForceRequest& request = *ctx.request;
   const double u = request.shear_displacement_m ? request.shear_displacement_m[slot]
@@ -266,6 +269,7 @@ struct GroupForces {
 // its index in the pair) instead of the pass's outputs. The rolling part is the slot's own at any weight: a
 // manifold point's rolling spring is not shared (its stiffness follows the pair's kn and the slot's radii,
 // scene_model.hpp), while its cap follows the point's normal force.
+template <bool Increment, bool Rolling, bool Boundary>
 inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const ContactSlot& head,
                               const ContactPoint& cp, const LawCoefficients<double>& coeff_unit,
                               const ContactHistory& prev, const RollingHistory& prev_rolling,
@@ -274,15 +278,15 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
   const StateView& state = *ctx.state;
   const ForceRequest& request = *ctx.request;
   ForceResult& r = *ctx.result;
-  const BoundaryState* const bs = ctx.boundary;
-  const bool increment = request.form == ShearForm::increment;
+  const BoundaryState* const bs = Boundary ? ctx.boundary : nullptr;
+  constexpr bool increment = Increment;
   const double dt = request.dt_s;
   const bool wall = head.key.is_wall();
   const std::uint32_t a = head.key.body_a;
   const std::uint32_t b = head.key.body_b;
   const std::uint32_t b_wall = head.primitive_b;  // the wall index of a wall slot
-  write_apart(ctx, slot);
-  const bool had_force = carried_force(prev) || (ctx.rolling && carries_moment(prev_rolling));
+  write_apart<Increment, Rolling>(ctx, slot);
+  const bool had_force = carried_force(prev) || (Rolling && carries_moment(prev_rolling));
   const bool exists = cp.overlap_m != kNoContact;
   // Rate form: the branch the slot runs on (frozen, or natural), and u_s.
   const std::uint8_t was = !increment && request.branch ? request.branch[slot] : 0;
@@ -309,7 +313,7 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
   const LawHistory<double> before = law_history(prev);
   // The rolling part's relative rotation rate omega_A - omega_B (omega_A against a wall).
   RollingKinematics<double> roll_kin{0.0, 0.0};
-  if (ctx.rolling) {
+  if (Rolling) {
     const double* dv = request.dashpot_velocity;
     roll_kin.rotation_rate_rad_s = wall ? state.omega(a) : state.omega(a) - state.omega(b);
     roll_kin.dashpot_rotation_rate_rad_s = !dv    ? roll_kin.rotation_rate_rad_s
@@ -322,7 +326,7 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
     const EndedWork<double> ended = contact_law_ended(kin, before, dt);
     acc.damping_increment_j -= ended.damping_work_j;
     acc.slip_increment_j -= ended.slip_work_j;
-    if (ctx.rolling) {
+    if (Rolling) {
       const EndedWork<double> rolled =
           rolling_law_ended(rolling_law(ctx.model->rolling_slot[slot]), roll_kin, prev_rolling.angle_rad,
                             prev_rolling.dashpot_moment_n_m, dt);
@@ -354,7 +358,7 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
   if (cp.spring_force_scale != 1.0) law.normal_energy_j = normal_spring_energy(coeff.kn, cp.overlap_m);
 
   RollingOutcome<double> roll{};
-  if (ctx.rolling) {
+  if (Rolling) {
     const RollingLaw<double> rl = rolling_law(ctx.model->rolling_slot[slot]);
     roll = increment
                ? rolling_law_increment(rl, roll_kin, prev_rolling.angle_rad, prev_rolling.dashpot_moment_n_m,
@@ -365,7 +369,7 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
                      law.normal_n, normal_spring_rate(push.kn, kin.separation_rate_m_s), true,
                      rolling_mode_of(request, slot));
   }
-  const double moment_on_a = ctx.rolling ? roll.moment.total_n_m : 0.0;
+  const double moment_on_a = Rolling ? roll.moment.total_n_m : 0.0;
 
   const Vec2 force_on_b = law.normal_n * n_ab + law.shear.total_n * t_ab;
   if (bs) {
@@ -376,17 +380,17 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
     if (!increment) acc.external_power_w -= dot(force_on_b, boundary_rate);
   }
   if (group) {
-    group->force[group_index] = ctx.rolling ? slot_force_of(wall, ra, rb, force_on_b, moment_on_a)
-                                            : slot_force_of(wall, ra, rb, force_on_b);
+    group->force[group_index] = Rolling ? slot_force_of(wall, ra, rb, force_on_b, moment_on_a)
+                                        : slot_force_of(wall, ra, rb, force_on_b);
     group->active[group_index] = true;
   } else if (ctx.scatter_force) {
-    if (ctx.rolling)
+    if (Rolling)
       add_contact_force(ctx.scatter_force, a, b, wall, ra, rb, force_on_b, moment_on_a);
     else
       add_contact_force(ctx.scatter_force, a, b, wall, ra, rb, force_on_b);
   } else {
-    ctx.slot_force[slot] = ctx.rolling ? slot_force_of(wall, ra, rb, force_on_b, moment_on_a)
-                                       : slot_force_of(wall, ra, rb, force_on_b);
+    ctx.slot_force[slot] = Rolling ? slot_force_of(wall, ra, rb, force_on_b, moment_on_a)
+                                   : slot_force_of(wall, ra, rb, force_on_b);
     ctx.slot_active[slot] = 1;
   }
 
@@ -422,7 +426,7 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
     acc.damping_power_w -= law.damping_power_w;
     if (law.shear.sliding) acc.slip_power_w += law.slip_power_w;
   }
-  if (ctx.rolling) book_rolling(ctx, slot, increment, roll, acc);
+  if (Rolling) book_rolling(ctx, slot, increment, roll, acc);
   if (request.record_contacts) {
     ContactRecord rec;
     rec.slot = static_cast<std::uint32_t>(slot);
@@ -448,6 +452,7 @@ struct PairFrame {
 
 // An extra force of a manifold pair on B at `point` (minus it on A), added into the force of its slot
 // `index` in the pair, and into the boundary's sums as the law's forces are.
+template <bool Increment, bool Boundary>
 inline void add_group_force(const PassContext& ctx, const PairFrame& pair, GroupForces& group, int index,
                             Vec2 point, Vec2 force_on_b, Accumulator& acc) {
   const SlotForce extra = slot_force_of(false, point - pair.xa, point - pair.xb, force_on_b);
@@ -457,9 +462,9 @@ inline void add_group_force(const PassContext& ctx, const PairFrame& pair, Group
   sf.torque_a += extra.torque_a;
   sf.torque_b += extra.torque_b;
   group.active[index] = true;
-  if (ctx.boundary) {
+  if (Boundary && ctx.boundary) {
     add_pair_sums(acc.boundary, pair.image, force_on_b, pair.xb - pair.xa);
-    if (ctx.request->form == ShearForm::rate) acc.external_power_w -= dot(force_on_b, pair.image.rate_m_s);
+    if (!Increment) acc.external_power_w -= dot(force_on_b, pair.image.rate_m_s);
   }
 }
 
@@ -487,6 +492,7 @@ inline void commit_group(const PassContext& ctx, std::size_t k, std::uint32_t a,
 // The force that makes a manifold's shared stiffness conservative (convex_manifold.hpp, ManifoldShare):
 // G = (dw/dL) sum over its points in contact of (kn delta^2 + ks u_s^2) / 2, at each moving end of the cut
 // edge, -G end_sign along the face on the incident core.
+template <bool Increment, bool Boundary>
 inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, const ContactPoint* cp,
                               const SlotOutcome* outcome, const ManifoldShare& share,
                               const LawCoefficients<double>& coeff, GroupForces& group, Accumulator& acc) {
@@ -501,8 +507,8 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
   const double g = share.weight_slope_per_m * energy_sum;
   for (int e = 0; e < share.ends; ++e) {
     const Vec2 on_incident = share.tangent * (-g * share.end_along_t[e]);
-    add_group_force(ctx, pair, group, e, share.end_point[e], share.incident_is_b ? on_incident : -on_incident,
-                    acc);
+    add_group_force<Increment, Boundary>(ctx, pair, group, e, share.end_point[e],
+                                         share.incident_is_b ? on_incident : -on_incident, acc);
   }
   // Along each point's push: its normal (A -> B) times spring_force_scale is the push on B per unit
   // overlap, and the incident core gets -G dL/ds of it (B when it is the incident, else A: the same force
@@ -510,7 +516,8 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
   for (int s = 0; s < 2; ++s) {
     if (share.along_s[s] == 0.0) continue;
     const Vec2 push_on_b = cp[s].normal * cp[s].spring_force_scale;
-    add_group_force(ctx, pair, group, s, cp[s].point, push_on_b * (-g * share.along_s[s]), acc);
+    add_group_force<Increment, Boundary>(ctx, pair, group, s, cp[s].point,
+                                         push_on_b * (-g * share.along_s[s]), acc);
   }
 }
 
@@ -543,15 +550,17 @@ inline bool cores_apart_along(const PlacedShape& a, const PlacedShape& b, Vec2 d
   return b_lo - a_hi > reach * (1.0 + 1e-9) + 1e-300;
 }
 
-// Evaluates slots [begin, end) (whole groups).
-void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
-                    std::vector<ContactPoint>& scratch, Accumulator& acc) {
+// Evaluates slots [begin, end) (whole groups); Increment, Rolling, Boundary: the request's shear form,
+// ctx.rolling and ctx.boundary != nullptr as constants.
+template <bool Increment, bool Rolling, bool Boundary>
+void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t end,
+                       std::vector<ContactPoint>& scratch, Accumulator& acc) {
   const Scene& scene = *ctx.scene;
   const StateView& state = *ctx.state;
   const ForceRequest& request = *ctx.request;
   const std::vector<ContactSlot>& slots = ctx.list->slots;
-  const bool increment = request.form == ShearForm::increment;
-  const BoundaryState* const bs = ctx.boundary;
+  constexpr bool increment = Increment;
+  const BoundaryState* const bs = Boundary ? ctx.boundary : nullptr;
   ShiftedVertices shifted_vertices;
   // Written before they are read for each group that uses them (not cleared per group: a polygon pair's
   // are large).
@@ -584,10 +593,10 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
         const bool frozen_contact = !increment && request.branch && (request.branch[k] & kBranchContact) != 0;
         if (circles_certainly_apart(xa, ra_m, xb, rb_m) && !frozen_contact) {
           const ContactHistory* h = request.history ? request.history + k : nullptr;
-          const bool had = (h && carried_force(*h)) || (ctx.rolling && request.rolling_history &&
-                                                        carries_moment(request.rolling_history[k]));
+          const bool had = (h && carried_force(*h)) ||
+                           (Rolling && request.rolling_history && carries_moment(request.rolling_history[k]));
           if (!had || !increment) {
-            write_apart_decided(ctx, k, acc);  // apart, and nothing to finish
+            write_apart_decided<Increment, Rolling>(ctx, k, acc);  // apart, and nothing to finish
             k += 1;
             continue;
           }
@@ -624,15 +633,15 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
             ((request.branch[k] | request.branch[k + 1]) & kBranchContact) != 0) &&
           !(increment && request.history &&
             (carried_force(request.history[k]) || carried_force(request.history[k + 1]))) &&
-          !(increment && ctx.rolling && request.rolling_history &&
+          !(increment && Rolling && request.rolling_history &&
             (carries_moment(request.rolling_history[k]) || carries_moment(request.rolling_history[k + 1])));
       if (skippable) {
         const double reach = scene.primitives[head.primitive_a].bounding_radius_m +
                              scene.primitives[head.primitive_b].bounding_radius_m;
         const Vec2 gap = (bs ? state.x(b) + image.shift_m : state.x(b)) - state.x(a);
         if (dot(gap, gap) > reach * reach * (1.0 + 1e-9) || cores_apart_along(*pa, *pb, gap)) {
-          write_apart_decided(ctx, k, acc);
-          write_apart_decided(ctx, k + 1, acc);
+          write_apart_decided<Increment, Rolling>(ctx, k, acc);
+          write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
           k += 2;
           continue;
         }
@@ -651,8 +660,8 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
         else if (manifold && !collide_convex(*pa, *pb, scratch.data(), &share,
                                              skippable ? pa->radius_m + pb->radius_m
                                                        : std::numeric_limits<double>::infinity())) {
-          write_apart_decided(ctx, k, acc);
-          write_apart_decided(ctx, k + 1, acc);
+          write_apart_decided<Increment, Rolling>(ctx, k, acc);
+          write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
           k += 2;
           continue;
         } else if (!manifold) {
@@ -670,7 +679,7 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
       coeff.cn = head.normal_damping_n_s_m;
       coeff.cs = head.shear_damping_n_s_m;
     }
-    const RollingHistory* const rolling_history = ctx.rolling ? request.rolling_history : nullptr;
+    const RollingHistory* const rolling_history = Rolling ? request.rolling_history : nullptr;
     if (manifold) {
       ContactHistory prev[2];
       RollingHistory prev_rolling[2];
@@ -685,19 +694,42 @@ void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
       }
       GroupForces group;
       const SlotOutcome outcome[2] = {
-          apply_slot(ctx, k, head, contact_points[0], coeff, prev[0], prev_rolling[0], image, acc, &group, 0),
-          apply_slot(ctx, k + 1, head, contact_points[1], coeff, prev[1], prev_rolling[1], image, acc, &group,
-                     1)};
+          apply_slot<Increment, Rolling, Boundary>(ctx, k, head, contact_points[0], coeff, prev[0],
+                                                   prev_rolling[0], image, acc, &group, 0),
+          apply_slot<Increment, Rolling, Boundary>(ctx, k + 1, head, contact_points[1], coeff, prev[1],
+                                                   prev_rolling[1], image, acc, &group, 1)};
       const PairFrame pair{a, b, state.x(a), bs ? state.x(b) + image.shift_m : state.x(b), image};
-      apply_share_force(ctx, pair, contact_points, outcome, share, coeff, group, acc);
+      apply_share_force<Increment, Boundary>(ctx, pair, contact_points, outcome, share, coeff, group, acc);
       commit_group(ctx, k, a, b, group);
     } else {
       for (std::size_t s = 0; s < count; ++s)
-        apply_slot(ctx, k + s, head, contact_points[s], coeff,
-                   request.history ? request.history[k + s] : ContactHistory{},
-                   rolling_history ? rolling_history[k + s] : RollingHistory{}, image, acc);
+        apply_slot<Increment, Rolling, Boundary>(ctx, k + s, head, contact_points[s], coeff,
+                                                 request.history ? request.history[k + s] : ContactHistory{},
+                                                 rolling_history ? rolling_history[k + s] : RollingHistory{},
+                                                 image, acc);
     }
     k += count;
+  }
+}
+
+// evaluate_slots_as() for the request's shear form, rolling and boundary.
+void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
+                    std::vector<ContactPoint>& scratch, Accumulator& acc) {
+  const bool increment = ctx.request->form == ShearForm::increment, boundary = ctx.boundary != nullptr;
+  if (increment) {
+    if (ctx.rolling)
+      boundary ? evaluate_slots_as<true, true, true>(ctx, begin, end, scratch, acc)
+               : evaluate_slots_as<true, true, false>(ctx, begin, end, scratch, acc);
+    else
+      boundary ? evaluate_slots_as<true, false, true>(ctx, begin, end, scratch, acc)
+               : evaluate_slots_as<true, false, false>(ctx, begin, end, scratch, acc);
+  } else {
+    if (ctx.rolling)
+      boundary ? evaluate_slots_as<false, true, true>(ctx, begin, end, scratch, acc)
+               : evaluate_slots_as<false, true, false>(ctx, begin, end, scratch, acc);
+    else
+      boundary ? evaluate_slots_as<false, false, true>(ctx, begin, end, scratch, acc)
+               : evaluate_slots_as<false, false, false>(ctx, begin, end, scratch, acc);
   }
 }
 
