@@ -55,31 +55,37 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
     Vec2* v = world_vertices + offset;
     Vec2* n = world_normals + offset;
     const Vec2* body_normal = scene.polygon_edge_normal.data() + offset;
-    for (std::size_t k = 0; k < s.vertices.size(); ++k) {
-      v[k] = x + rotate(s.vertices[k], c, sn);
-      n[k] = rotate(body_normal[k], c, sn);
-    }
-    out.vertices = v;
-    out.normals = n;
-    if (world_xy) {
-      const std::size_t count = s.vertices.size(), padded = (count + 1) & ~std::size_t{1};
-      double* xy = world_xy + world_xy_start(scene, primitive);
-      for (std::size_t k = 0; k < padded; ++k) {
-        const Vec2 w = v[k < count ? k : 0];
+    const std::size_t count = s.vertices.size(), padded = (count + 1) & ~std::size_t{1};
+    // The runs are written in the same loop as the vertices and normals (the same values), and padded
+    // with vertex (normal) 0.
+    double* xy = world_xy ? world_xy + world_xy_start(scene, primitive) : nullptr;
+    double* nxy = xy && world_nxy ? world_nxy + world_xy_start(scene, primitive) : nullptr;
+    for (std::size_t k = 0; k < count; ++k) {
+      const Vec2 w = x + rotate(s.vertices[k], c, sn);
+      const Vec2 m = rotate(body_normal[k], c, sn);
+      v[k] = w;
+      n[k] = m;
+      if (xy) {
         xy[k] = w.x;
         xy[padded + k] = w.y;
       }
-      out.xy = xy;
-      if (world_nxy) {
-        double* nxy = world_nxy + world_xy_start(scene, primitive);
-        for (std::size_t k = 0; k < padded; ++k) {
-          const Vec2 w = n[k < count ? k : 0];
-          nxy[k] = w.x;
-          nxy[padded + k] = w.y;
-        }
-        out.nxy = nxy;
+      if (nxy) {
+        nxy[k] = m.x;
+        nxy[padded + k] = m.y;
       }
     }
+    if (xy && padded > count) {
+      xy[count] = v[0].x;
+      xy[padded + count] = v[0].y;
+    }
+    if (nxy && padded > count) {
+      nxy[count] = n[0].x;
+      nxy[padded + count] = n[0].y;
+    }
+    out.vertices = v;
+    out.normals = n;
+    out.xy = xy;
+    out.nxy = nxy;
     out.vertex_count = static_cast<int>(s.vertices.size());
     out.centre = x;
     out.inradius_m = scene.polygon_inradius_m[primitive];
