@@ -108,6 +108,25 @@ DEM2D_AVX2 inline int deepest(const ConvexCore& b, double nx, double ny) {
   return equal != 0 ? __builtin_ctz(equal) : 0;
 }
 
+// low[g] = min over B's NB vertices b_j of b_j . n_i for A's edges i in group g (both groups when two).
+template <int NB>
+DEM2D_AVX2 inline void project_min(const double* xy, int padded, bool two, const __m256d* nx,
+                                   const __m256d* ny, __m256d* low) {
+  const double* bx = xy;
+  const double* by = xy + padded;
+  if (two) {
+    for (int j = 0; j < NB; ++j) {
+      const __m256d x = _mm256_broadcast_sd(bx + j), y = _mm256_broadcast_sd(by + j);
+      low[0] = _mm256_min_pd(low[0], dot_lanes(x, y, nx[0], ny[0]));
+      low[1] = _mm256_min_pd(low[1], dot_lanes(x, y, nx[1], ny[1]));
+    }
+  } else {
+    for (int j = 0; j < NB; ++j)
+      low[0] = _mm256_min_pd(
+          low[0], dot_lanes(_mm256_broadcast_sd(bx + j), _mm256_broadcast_sd(by + j), nx[0], ny[0]));
+  }
+}
+
 __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const ConvexCore& b,
                                                     double stop_above_m) {
   const int na = a.count, nb = b.count;
@@ -120,18 +139,25 @@ __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const C
     nx[g] = load_lanes(a.nxy + 4 * g, in[g]);
     ny[g] = load_lanes(a.nxy + pa + 4 * g, in[g]);
   }
-  const double* bx = b.xy;
-  const double* by = b.xy + pb;
-  if (na > 4) {
-    for (int j = 0; j < nb; ++j) {
-      const __m256d x = _mm256_broadcast_sd(bx + j), y = _mm256_broadcast_sd(by + j);
-      low[0] = _mm256_min_pd(low[0], dot_lanes(x, y, nx[0], ny[0]));
-      low[1] = _mm256_min_pd(low[1], dot_lanes(x, y, nx[1], ny[1]));
-    }
-  } else {
-    for (int j = 0; j < nb; ++j)
-      low[0] = _mm256_min_pd(
-          low[0], dot_lanes(_mm256_broadcast_sd(bx + j), _mm256_broadcast_sd(by + j), nx[0], ny[0]));
+  switch (nb) {  // unrolled per vertex count
+    case 3:
+      project_min<3>(b.xy, pb, na > 4, nx, ny, low);
+      break;
+    case 4:
+      project_min<4>(b.xy, pb, na > 4, nx, ny, low);
+      break;
+    case 5:
+      project_min<5>(b.xy, pb, na > 4, nx, ny, low);
+      break;
+    case 6:
+      project_min<6>(b.xy, pb, na > 4, nx, ny, low);
+      break;
+    case 7:
+      project_min<7>(b.xy, pb, na > 4, nx, ny, low);
+      break;
+    default:
+      project_min<8>(b.xy, pb, na > 4, nx, ny, low);
+      break;
   }
   // s_i = min_j b_j . n_i - a_i . n_i; lanes past the last edge are never chosen.
   for (int g = 0; g < 2; ++g) {
