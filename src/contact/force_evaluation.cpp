@@ -521,6 +521,14 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
   }
 }
 
+// collide_convex() with two placed polygons' manifold called here, without the dispatch (the same call).
+inline bool manifold_of(const PlacedShape& a, const PlacedShape& b, ContactPoint* out, ManifoldShare* share,
+                        double reach_m) {
+  if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals)
+    return convex_manifold(placed_polygon_core(a), placed_polygon_core(b), out, share, reach_m);
+  return collide_convex(a, b, out, share, reach_m);
+}
+
 inline bool is_convex_kind(ShapeKind k) { return k == ShapeKind::polygon || k == ShapeKind::segment; }
 
 // The extent of a convex core (a polygon's vertices, a segment's ends) along u: its lowest and highest
@@ -657,9 +665,9 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
         scratch.resize(count);
         if (wall)
           collide_wall(*pa, ctx.walls[head.primitive_b], scratch.data());
-        else if (manifold && !collide_convex(*pa, *pb, scratch.data(), &share,
-                                             skippable ? pa->radius_m + pb->radius_m
-                                                       : std::numeric_limits<double>::infinity())) {
+        else if (manifold && !manifold_of(*pa, *pb, scratch.data(), &share,
+                                          skippable ? pa->radius_m + pb->radius_m
+                                                    : std::numeric_limits<double>::infinity())) {
           write_apart_decided<Increment, Rolling>(ctx, k, acc);
           write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
           k += 2;

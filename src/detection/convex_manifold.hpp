@@ -79,6 +79,20 @@ struct ConvexCore {
   const double* nxy = nullptr;     // optional: PlacedShape::nxy (with xy: separating_axes_lanes.hpp)
 };
 
+// A placed polygon's core (its normals, when it has none, are the caller's to fill).
+inline ConvexCore placed_polygon_core(const PlacedShape& s) {
+  ConvexCore c;
+  c.vertices = s.vertices;
+  c.count = s.vertex_count;
+  c.normals = s.normals;
+  c.radius_m = s.radius_m;
+  c.centre = s.centre;
+  c.inradius_m = s.normals ? s.inradius_m : 0.0;
+  c.xy = s.xy;
+  c.nxy = s.nxy;
+  return c;
+}
+
 // Signed core distance along the best separating axis of A's edges: the largest over A's edges of the
 // smallest separation of B's vertices from it (m), the edge, and B's deepest vertex for it.
 struct AxisSeparation {

@@ -269,23 +269,9 @@ struct CoreBuffer {
   std::vector<Vec2> normals;  // a polygon placed without its normals
 };
 
-// A polygon's core as placed (its normals, when it has none, are the caller's to fill).
-ConvexCore polygon_core(const PlacedShape& s) {
-  ConvexCore c;
-  c.vertices = s.vertices;
-  c.count = s.vertex_count;
-  c.normals = s.normals;
-  c.radius_m = s.radius_m;
-  c.centre = s.centre;
-  c.inradius_m = s.normals ? s.inradius_m : 0.0;
-  c.xy = s.xy;
-  c.nxy = s.nxy;
-  return c;
-}
-
 ConvexCore convex_core(const PlacedShape& s, CoreBuffer& buffer) {
   if (s.kind == ShapeKind::polygon) {
-    ConvexCore c = polygon_core(s);
+    ConvexCore c = placed_polygon_core(s);
     if (!c.normals) {
       buffer.normals.resize(static_cast<std::size_t>(s.vertex_count));
       polygon_edge_normals(s.vertices, s.vertex_count, buffer.normals.data());
@@ -362,7 +348,7 @@ bool collide_convex(const PlacedShape& a, const PlacedShape& b, ContactPoint* ou
   assert(contact_slot_count(a, b) == 2);
   if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals) {
     // Two placed polygons (the force pass's): their cores as placed, with no buffer.
-    return convex_manifold(polygon_core(a), polygon_core(b), out, share, reach_m);
+    return convex_manifold(placed_polygon_core(a), placed_polygon_core(b), out, share, reach_m);
   }
   const bool point_a = a.kind == ShapeKind::segment && zero_length(a);
   const bool point_b = b.kind == ShapeKind::segment && zero_length(b);
