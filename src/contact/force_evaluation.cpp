@@ -268,13 +268,13 @@ struct GroupForces {
 // resistance); image is B's periodic image (zero without one). group: the slot's force goes into group (at
 // its index in the pair) instead of the pass's outputs. The rolling part is the slot's own at any weight: a
 // manifold point's rolling spring is not shared (its stiffness follows the pair's kn and the slot's radii,
-// scene_model.hpp), while its cap follows the point's normal force.
+// scene_model.hpp), while its cap follows the point's normal force. Always inlined into the slot loop (the
+// call and its arguments cost more than the body of a slot out of contact).
 template <bool Increment, bool Rolling, bool Boundary>
-inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const ContactSlot& head,
-                              const ContactPoint& cp, const LawCoefficients<double>& coeff_unit,
-                              const ContactHistory& prev, const RollingHistory& prev_rolling,
-                              const SlotImage& image, Accumulator& acc, GroupForces* group = nullptr,
-                              int group_index = 0) {
+__attribute__((always_inline)) inline SlotOutcome apply_slot(
+    const PassContext& ctx, std::size_t slot, const ContactSlot& head, const ContactPoint& cp,
+    const LawCoefficients<double>& coeff_unit, const ContactHistory& prev, const RollingHistory& prev_rolling,
+    const SlotImage& image, Accumulator& acc, GroupForces* group = nullptr, int group_index = 0) {
   const StateView& state = *ctx.state;
   const ForceRequest& request = *ctx.request;
   ForceResult& r = *ctx.result;
