@@ -573,6 +573,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
   // Written before they are read for each group that uses them (not cleared per group: a polygon pair's
   // are large).
   ContactPoint single;
+  ContactPoint pair_points[2];
   ManifoldShare share;
   PlacedShape local_a, local_b;
 
@@ -662,20 +663,24 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
           single = circle_circle(pa->p0, pa->radius_m, pb->p0, pb->radius_m);
         contact_points = &single;
       } else {
-        scratch.resize(count);
-        if (wall)
-          collide_wall(*pa, ctx.walls[head.primitive_b], scratch.data());
-        else if (manifold && !manifold_of(*pa, *pb, scratch.data(), &share,
-                                          skippable ? pa->radius_m + pb->radius_m
-                                                    : std::numeric_limits<double>::infinity())) {
-          write_apart_decided<Increment, Rolling>(ctx, k, acc);
-          write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
-          k += 2;
-          continue;
-        } else if (!manifold) {
-          collide(*pa, *pb, scratch.data());
+        if (manifold) {  // its two points into pair_points, not the scratch vector
+          if (!manifold_of(
+                  *pa, *pb, pair_points, &share,
+                  skippable ? pa->radius_m + pb->radius_m : std::numeric_limits<double>::infinity())) {
+            write_apart_decided<Increment, Rolling>(ctx, k, acc);
+            write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
+            k += 2;
+            continue;
+          }
+          contact_points = pair_points;
+        } else {
+          scratch.resize(count);
+          if (wall)
+            collide_wall(*pa, ctx.walls[head.primitive_b], scratch.data());
+          else
+            collide(*pa, *pb, scratch.data());
+          contact_points = scratch.data();
         }
-        contact_points = scratch.data();
       }
     }
 
