@@ -195,6 +195,14 @@ struct ArkodeStepper::Impl {
     last_event_bits.assign(k, 0);
   }
   ForceWorkspace margin_ws;  // evaluate_margins() of the event search
+  // The slide margins with the cap's whole rate (redecide_slides(), margins_at(); arkode.events = all): their
+  // own pass and workspace, the groups with a sliding slot, the bodies' derivative at a state and dv_n/dt
+  // per slot.
+  ForceWorkspace ride_ws;
+  ForceResult ride_res;
+  std::vector<std::uint32_t> ride_heads;
+  std::vector<double> ride_derivative;
+  std::vector<double> separation_acceleration;
   ArkodeEvent last_event;
   std::vector<std::uint32_t> event_heads;
   std::vector<double> margins_start, margins_now, margins_end, margins_scratch;
@@ -541,8 +549,15 @@ struct ArkodeStepper::Impl {
     if (filled) *filled = d != nullptr;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
     finish_derivative(req);
-    follow_owner_partition();
     ++own.force_evaluations;
+    // With every event located: again, with the slides' dv_n/dt, where it turns a slide margin.
+    if (k && choice.events == EventMode::all && redecide_slides(time, Y, req)) {
+      hook_derivative(req, d);
+      evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ws, res);
+      finish_derivative(req);
+      ++own.force_evaluations;
+    }
+    follow_owner_partition();
     cache_valid = false;
     cache_t = time;
     if (fused) {
@@ -551,6 +566,85 @@ struct ArkodeStepper::Impl {
       fused_valid = true;
     }
     return res;
+  }
+
+  // The groups (their heads, into ride_heads) with a slot in contact, sliding and on a positive normal
+  // branch under the branch bytes a or b (b may be null); returns whether there is one. A whole scan of
+  // the slots: a byte each.
+  bool collect_slide_heads(const std::uint8_t* a, const std::uint8_t* b) {
+    ride_heads.clear();
+    constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
+    for (std::size_t j = 0; j < k; ++j) {
+      const bool rides = (a[j] & kRides) == kRides || (b && (b[j] & kRides) == kRides);
+      if (!rides) continue;
+      const std::uint32_t head = static_cast<std::uint32_t>(j - list.slots[j].key.slot);
+      if (ride_heads.empty() || ride_heads.back() != head) ride_heads.push_back(head);
+    }
+    return !ride_heads.empty();
+  }
+  // The bodies' derivative (into ride_derivative, 6N) at Y from its total forces f, as rhs() forms it.
+  void derivative_from_forces(const double* Y, const double* f) {
+    ride_derivative.resize(6 * n);
+    Derivative d{this, Y, ride_derivative.data()};
+    derivative_of(d, f, 0, n);
+    if (local_damping) add_local_damping(Y, f, ride_derivative.data());
+  }
+  // dv_n/dt of the slots of ride_heads at Y from the bodies' accelerations A (3N), into
+  // separation_acceleration.
+  void separation_accelerations_at(double time, const double* Y, const double* A) {
+    separation_acceleration.assign(k, 0.0);
+    separation_accelerations(scene, StateView{Y, Y + 3 * n, n}, A, list, ride_heads, boundary_at(time),
+                             ride_ws, separation_acceleration.data());
+  }
+  // After a decision at Y (req): whether dv_n/dt of the sliding slots (of the branch the step ran on or the
+  // one decided), from the accelerations under the branch the step ran on (those the event search's
+  // margins see), turns a slide margin's sign, so that the decision must be made again with it (then set
+  // in req).
+  bool redecide_slides(double time, const double* Y, ForceRequest& req) {
+    if (!collect_slide_heads(branch.data(), decision.next.data())) return false;
+    const std::vector<std::uint32_t> heads = ride_heads;
+    const double* A = accelerations_under_branch(time, Y);
+    ride_heads = heads;
+    separation_accelerations_at(time, Y, A);
+    const StateView state{Y, Y + 3 * n, n};
+    if (!acceleration_turns_slides(scene, state, list, branch.data(), Y + layout().shear(),
+                                   decision.next.data(), decision.projected_shear_m.data(), ride_heads,
+                                   req.boundary, ride_ws, separation_acceleration.data()))
+      return false;
+    ++own.ride_decisions;
+    req.separation_acceleration_m_s2 = separation_acceleration.data();
+    return true;
+  }
+  // The event search's dv_n/dt at (time, Y) for the sliding slots of event_heads (their slide margins),
+  // from a pass of its own under the step's branches; null when none slides.
+  const double* event_separation_accelerations(double time, const double* Y) {
+    if (choice.events != EventMode::all) return nullptr;
+    bool any = false;
+    constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
+    for (const std::uint32_t head : event_heads)
+      for (std::size_t j = head; j < head + list.slots[head].slot_count; ++j)
+        any = any || (branch[j] & kRides) == kRides;
+    if (!any) return nullptr;
+    ride_heads = event_heads;
+    separation_accelerations_at(time, Y, accelerations_under_branch(time, Y));
+    return separation_acceleration.data();
+  }
+  // The bodies' accelerations (3N) at (time, Y) under the branches the step ran on, from a pass of its own.
+  const double* accelerations_under_branch(double time, const double* Y) {
+    ForceRequest req;
+    req.paths = choice.paths;
+    req.form = ShearForm::rate;
+    req.shear_displacement_m = Y + layout().shear();
+    if (rolling) req.rolling_angle_rad = Y + layout().rolling_angle();
+    if (rolling && rolling_mode.size() == k) req.rolling_mode = rolling_mode.data();
+    req.branch = branch.data();
+    req.load_scale = load_scale(time);
+    req.boundary = boundary_at(time);
+    req.record_normal_force = false;
+    evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ride_ws, ride_res);
+    ++own.force_evaluations;
+    derivative_from_forces(Y, ride_res.generalized_force.data());
+    return ride_derivative.data() + 3 * n;
   }
 
   // The decision's branches become the ones the next step runs on (and, with events, the switches it may
@@ -806,8 +900,9 @@ struct ArkodeStepper::Impl {
   // it stands at that time, moved linearly from the step's start at the rates held over the step.
   void margins_at(double time, const double* Y, std::vector<double>& out) {
     out.resize(kMarginsPerSlot * k);
+    const double* separation = event_separation_accelerations(time, Y);
     evaluate_margins(scene, StateView{Y, Y + 3 * n, n}, list, branch.data(), Y + layout().shear(),
-                     event_heads, boundary_at(time), margin_ws, out.data());
+                     event_heads, boundary_at(time), margin_ws, out.data(), separation);
   }
 
   // The rolling part's switches (arkode.events = all, scenes with rolling resistance): the yield of an
@@ -1632,8 +1727,8 @@ std::string ArkodeStepper::statistics() const {
     << c.event_evaluations << ", retaken steps " << c.retakes << "), unlocated switches " << c.unlocated
     << " (chattering slots " << s.chattering << ")"
     << ", restarts " << c.restarts << ", steps with a switch " << c.switches << ", resizes " << c.resizes
-    << ", Coulomb projections " << c.projections << ", force evaluations " << c.force_evaluations
-    << ", candidate slots " << s.k;
+    << ", Coulomb projections " << c.projections << ", decisions again with the slides' acceleration "
+    << c.ride_decisions << ", force evaluations " << c.force_evaluations << ", candidate slots " << s.k;
   if (s.fused_projection)
     o << ", decision in the end-state pass (missed " << s.fused_misses << " times), f_n from the end stage "
       << s.reused_end_derivatives << " times";

@@ -94,6 +94,7 @@ struct ArkodeCounters {
   long unlocated = 0;
   long resizes = 0;            // ERKStepResize calls (contact list rebuilds)
   long projections = 0;        // accepted steps whose Coulomb projection changed u_s
+  long ride_decisions = 0;     // decisions made again with the sliding slots' dv_n/dt (redecide_slides)
   long force_evaluations = 0;  // calls of evaluate_forces (RHS, decisions, rows), cache hits excluded
 };
 

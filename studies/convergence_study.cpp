@@ -20,16 +20,11 @@
 //      46 / omega_contact, dozens of contact onsets and separations). Error: the rms over the discs
 //      of |x - x_ref| / r_mean at the end (final_position) and at t = 0.0125 s (early_position).
 //      c_packing_undamped: the same packing with zeta_n = 0, with every event located only.
-//      Why the damped packing falls short of the formal order at the end even with every event located
-//      (measured with arkode.events = all at every dt): from t = 0.0134 s on, a few contacts chatter
-//      between sticking and sliding at every step. A sticking contact that leaves the cap slides, but
-//      its slide margin -s (v_t - ride) is already <= 0 where the step begins: the ride of a sliding
-//      spring, -s mu kn delta_dot / ks, omits the cn d(delta_dot)/dt part of the cap's rate
-//      (part_tangential.hpp), so where the dashpot part of the cap falls the slide looks like slipping
-//      backwards. That switch cannot be located (it did not hold at the step's start) and is taken at the
-//      step's end, then the contact slips again: unlocated switches double with each halving of dt, and
-//      their error is of low order. Before the first of them (early_position), and on the undamped
-//      packing (no dashpot: the ride is exact), every table shows its order.
+//      On the damped packing the slide -> stick margin -s (v_t - ride) needs the cap's whole rate,
+//      mu (kn delta_dot + cn d(delta_dot)/dt): with every event located the stepper takes
+//      d(delta_dot)/dt from the bodies' accelerations (part_tangential.hpp), so no switch goes unlocated
+//      and every table shows its order; with kn delta_dot alone, 16 to 349 slide -> stick switches went
+//      unlocated (doubling with each halving of dt) and held every table near order 1.5.
 //  References for (b) and (c): ARKODE_DORMAND_PRINCE_7_4_5 with every event located at a quarter of the
 //  smallest dt. Not Verner 8(5)6, the most accurate table on (a): measured on (c) at dt = 3.9e-6 s,
 //  classic-rk4+events and Dormand-Prince+events agree to 1.5e-6 r with classic-rk4+events at half

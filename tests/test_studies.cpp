@@ -8,7 +8,11 @@
 //     more accurate than the lagged one at the common dt. With events every table runs (no failed run
 //     anywhere in the study) and shows its formal order q on (a), within 0.5, unless its error is
 //     already at the round-off floor (no order measurable: then the error at the common dt is below
-//     1e-9); the packing (c) is run with contact events and with every event located too.
+//     1e-9); the packing (c) is run with contact events and with every event located too. With every
+//     event located (+all) every switch of the damped packing is located (no unlocated switch at any dt:
+//     the slide-to-stick margin takes the cap's whole rate, docs/integrators.md), and classic RK4 and
+//     Dormand-Prince show their formal order at the end within 0.3 (measured 4.01 and 5.03; with the
+//     cap's rate without its dashpot part 1.54 and 1.62).
 //   * timestep: on the undamped lattice omega_max dt_max = 2 sqrt 2 for classic RK4 and 2 for
 //     central difference, each within 10%.
 //   * energy: every output is written; the long elastic runs cover every integrator of the ledger
@@ -96,9 +100,23 @@ TEST(Studies, ConvergenceQuickShowsEventsRestoreOrder) {
   EXPECT_EQ(event_cases, 2 * 19);  // 15 SUNDIALS tables and the project's 4, dashpot off and on
   EXPECT_TRUE(packing_with_events);
   EXPECT_TRUE(packing_with_all);
-  for (const auto& r : csv_rows(out / "convergence.csv"))
+  std::map<std::string, double> packing_all;
+  for (const auto& r : csv_rows(out / "orders.csv"))
+    if (r.at("problem") == "c_packing" && r.at("metric") == "final_position")
+      packing_all[r.at("integrator")] = std::stod(r.at("observed_order"));
+  EXPECT_NEAR(packing_all["classic-rk4+all"], 4.0, 0.3);
+  EXPECT_NEAR(packing_all["DORMAND_PRINCE_7_4_5+all"], 5.0, 0.3);
+  int packing_all_runs = 0;
+  for (const auto& r : csv_rows(out / "convergence.csv")) {
     EXPECT_EQ(r.at("failure"), "\"\"")
         << r.at("problem") << " " << r.at("integrator") << " dt " << r.at("dt_s");
+    const std::string& label = r.at("integrator");
+    if (r.at("problem") != "c_packing" || label.size() < 4 || label.compare(label.size() - 4, 4, "+all") != 0)
+      continue;
+    ++packing_all_runs;
+    EXPECT_EQ(r.at("unlocated_switches"), "0") << label << " dt " << r.at("dt_s");
+  }
+  EXPECT_GT(packing_all_runs, 0);
   EXPECT_LT(order["classic-rk4"], 3.0);
   EXPECT_GT(error_extrapolated, 0.0);
   EXPECT_LT(error_extrapolated, error_lagged);

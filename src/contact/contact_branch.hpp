@@ -91,7 +91,7 @@ struct BranchTerms {
   R spring_n;  // kn delta
   FrozenNormal<R> normal;
   R cap_n;         // mu times the trial total on a positive branch, 0 on a clipped one
-  R cap_rate_n_s;  // its rate as the sliding spring rides it: mu kn delta_dot, or 0
+  R cap_rate_n_s;  // its rate as the sliding spring rides it: mu (kn delta_dot + cn delta_ddot), or 0
   R dashpot_t_n;   // -cs v_t
   R trial_t_n;     // -ks u_s - cs v_t
 };
@@ -102,7 +102,10 @@ DEM2D_PART BranchTerms<R> branch_terms(const LawCoefficients<R>& c, const LawKin
   t.spring_n = normal_spring_force(c.kn, k.overlap_m);
   t.normal = frozen_normal_dashpot(t.spring_n, c.cn, -k.dashpot_separation_rate_m_s, positive, c.clip);
   t.cap_n = c.mu * select(positive, t.normal.trial_n, R{});
-  t.cap_rate_n_s = select(positive, c.mu * normal_spring_rate(c.kn, k.separation_rate_m_s), R{});
+  // d/dt (kn delta + cn delta_dot) with delta_dot = -v_n, delta_ddot = -dv_n/dt (part_normal.hpp)
+  t.cap_rate_n_s = select(
+      positive,
+      c.mu * (normal_spring_rate(c.kn, k.separation_rate_m_s) - c.cn * k.separation_acceleration_m_s2), R{});
   t.dashpot_t_n = shear_dashpot_force(c.cs, k.dashpot_tangential_velocity_m_s);
   t.trial_t_n = -c.ks * shear_m + t.dashpot_t_n;
   return t;
@@ -151,8 +154,8 @@ DEM2D_PART LawOutcome<R> contact_law_frozen(const LawCoefficients<R>& c, const L
 }
 
 // Whether a contact has just stuck (slide -> stick, in contact before and after). Its spring is put on the
-// cap it slid on (the ride of a sliding spring omits the cn d(delta_dot)/dt part of the cap's rate, so the
-// spring drifts off the cap by O(dt) within a step, part_tangential.hpp), so the stick -> slide margin
+// cap it slid on (the ride in the right-hand side omits the cn d(delta_dot)/dt part of the cap's rate, so
+// the spring drifts off the cap by O(dt) within a step, part_tangential.hpp), so the stick -> slide margin
 // cap - |F_trial| starts at 0 (cs = 0) with a zero rate and, where the slide margin crossed 0 decreasing,
 // a positive curvature: it is > 0 right after. It is held (an event may locate it) whatever the round-off
 // makes of its sign at the switch itself.

@@ -76,6 +76,10 @@ struct LawKinematics {
   // or v_n and v_t themselves.
   R dashpot_separation_rate_m_s;
   R dashpot_tangential_velocity_m_s;
+  // Rate form: dv_n/dt, the separation's acceleration along the trajectory (separation_accelerations() of
+  // force_evaluation.hpp), from the bodies' accelerations; 0 where it is not known. The Coulomb cap's
+  // rate, which a sliding spring rides, holds its cn part (contact_branch.hpp, branch_terms()).
+  R separation_acceleration_m_s2 = R{};
 };
 
 // The history of the last committed step, as the law reads it (increment form).

@@ -238,7 +238,8 @@ void disc_slots(const Scene& scene, const StateView& state, const ContactList& l
       LawBranch<double> branch = branch_in ? branch_of(was) : natural_branch(coeff, kin, u_state, true);
       double u = u_state;
       if (decision.next)
-        branch = decide_slot(coeff, kin, branch, was, k, decision, &u, released, changed, switched);
+        branch = decide_slot(coeff, decision_kinematics(kin, request, k), branch, was, k, decision, &u,
+                             released, changed, switched);
       if (!branch.contact) {
         if constexpr (kStore) owner_apart(boundary, boundary_pos, k);
         continue;
@@ -397,7 +398,9 @@ void evaluate_disc_slots(const Scene& scene, const StateView& state, const Conta
   const bool increment = request.form == ShearForm::increment;
   const bool store = out.boundary != nullptr;
   const bool record = out.normal_force != nullptr || out.shear_force != nullptr;
-  if (request.paths.disc_lanes && disc_lanes_supported()) {  // same pass in lanes, same bits
+  // Same pass in lanes, same bits; a decision that takes the slides' dv_n/dt (rare: the stepper's second
+  // look at a state where it turns a slide margin) runs here, as the lanes do not read it.
+  if (request.paths.disc_lanes && disc_lanes_supported() && !request.separation_acceleration_m_s2) {
     evaluate_disc_slots_in_lanes(scene, state, list, request, radius_m, out, result, acc);
     return;
   }

@@ -345,8 +345,8 @@ inline SlotOutcome apply_slot(const PassContext& ctx, std::size_t slot, const Co
     LawBranch<double> branch = request.branch ? branch_of(was) : natural_branch(push, kin, shear_m, true);
     double u = shear_m;
     if (ctx.decision.next)
-      branch = decide_slot(push, kin, branch, was, slot, ctx.decision, &u, acc.projection_released_j,
-                           acc.projection_changed, acc.branch_switched);
+      branch = decide_slot(push, decision_kinematics(kin, request, slot), branch, was, slot, ctx.decision, &u,
+                           acc.projection_released_j, acc.projection_changed, acc.branch_switched);
     if (!branch.contact) return {};
     law = contact_law_frozen(push, kin, u, branch);
   }
@@ -1182,10 +1182,22 @@ DecisionOut decision_out(BranchDecision* d) {
   return out;
 }
 
-void evaluate_margins(const Scene& scene, const StateView& state, const ContactList& list,
-                      const std::uint8_t* branch, const double* shear_m,
-                      const std::vector<std::uint32_t>& heads, const BoundaryState* boundary,
-                      ForceWorkspace& ws, double* margins) {
+namespace {
+
+// The contact points of the groups heads (their head slots) at a state, as the pass finds them:
+// visit(slot, push, cp, pk, geometry) for every slot of those groups with a contact point, and
+// missing(slot) for one without. push: the coefficients the slot pushes with (a manifold point's weighted,
+// with its spring_force_scale, as apply_slot() takes them); pk: the point's kinematics at the state.
+struct PointGeometry {
+  const PlacedShape* a;
+  const PlacedShape* b;  // null for a wall
+  Vec2 b_shift_m;        // B's periodic image
+  Vec2 b_rate_m_s;       // the image's (or the wall's) velocity
+};
+template <typename Visit, typename Missing>
+void visit_group_points(const Scene& scene, const StateView& state, const ContactList& list,
+                        const std::vector<std::uint32_t>& heads, const BoundaryState* boundary,
+                        ForceWorkspace& ws, Visit&& visit, Missing&& missing) {
   ws.placed.resize(scene.primitives.size());
   ws.world_vertices.resize(scene.total_polygon_vertices);
   ws.world_normals.resize(scene.total_polygon_vertices);
@@ -1202,12 +1214,13 @@ void evaluate_margins(const Scene& scene, const StateView& state, const ContactL
     SlotImage image;  // B's periodic image (pairs), zero without one
     place(head.primitive_a);
     ws.scratch.resize(count);
+    const PlacedShape* pb = nullptr;
+    PlacedShape local_b;
     if (wall) {
       collide_wall(ws.placed[head.primitive_a], walls[head.primitive_b], ws.scratch.data());
     } else {
       place(head.primitive_b);
-      const PlacedShape* pb = &ws.placed[head.primitive_b];
-      PlacedShape local_b;
+      pb = &ws.placed[head.primitive_b];
       if (boundary) {
         image = pair_image(*boundary, state.x(head.key.body_a), state.x(head.key.body_b));
         if (image.index_x != 0.0 || image.index_y != 0.0) {
@@ -1220,27 +1233,124 @@ void evaluate_margins(const Scene& scene, const StateView& state, const ContactL
     const Vec2 boundary_rate = !boundary ? Vec2{}
                                : wall    ? wall_rate(*boundary, head.primitive_b)
                                          : image.rate_m_s;
-    // The slot's pair (or wall) coefficients and its own dashpots, as the pass takes them: a manifold
-    // point's weighted, and pushing with its spring_force_scale (apply_slot).
+    const PointGeometry geometry{&ws.placed[head.primitive_a], pb, image.shift_m, boundary_rate};
     const LawCoefficients<double> coeff_unit =
         law_coefficients(slot_coefficients(pair_properties(ws.model, head.key), head));
     for (std::size_t s = 0; s < count; ++s) {
       const std::size_t slot = k + s;
       const ContactPoint& cp = ws.scratch[s];
-      const LawBranch<double> b = branch_of(branch[slot]);
-      LawMargins<double> m{b.contact ? kNoContact : -kNoContact, 1.0, 1.0};
-      if (cp.overlap_m != kNoContact) {
-        const PointKinematics pk = point_kinematics(state, nullptr, cp, head.key.body_a, head.key.body_b,
-                                                    wall, boundary != nullptr, image.shift_m, boundary_rate);
-        LawCoefficients<double> push = weighted(coeff_unit, cp.stiffness_weight);
-        push.kn *= cp.spring_force_scale;
-        m = branch_margins(push, pk.law, shear_m[slot], b);
+      if (cp.overlap_m == kNoContact) {
+        missing(slot);
+        continue;
       }
-      margins[kMarginsPerSlot * slot] = m.contact;
-      margins[kMarginsPerSlot * slot + 1] = m.normal;
-      margins[kMarginsPerSlot * slot + 2] = m.tangential;
+      const PointKinematics pk = point_kinematics(state, nullptr, cp, head.key.body_a, head.key.body_b, wall,
+                                                  boundary != nullptr, image.shift_m, boundary_rate);
+      LawCoefficients<double> push = weighted(coeff_unit, cp.stiffness_weight);
+      push.kn *= cp.spring_force_scale;
+      visit(slot, push, cp, pk, geometry, head.key);
     }
   }
+}
+
+// The acceleration of the centre c of a circle of a rigid body at x moving at (v, omega) and accelerating
+// at (a, alpha): a + alpha x r - omega^2 r, r = c - x; and its velocity v + omega x r.
+struct PointMotion {
+  Vec2 velocity_m_s;
+  Vec2 acceleration_m_s2;
+};
+inline PointMotion centre_motion(const StateView& state, const double* acceleration, std::uint32_t body,
+                                 Vec2 centre, Vec2 shift_m) {
+  const Vec2 r = centre - (state.x(body) + shift_m);
+  const double omega = state.omega(body);
+  const Vec2 a{acceleration[3 * body], acceleration[3 * body + 1]};
+  return {state.v(body) + cross(omega, r), a + cross(acceleration[3 * body + 2], r) - (omega * omega) * r};
+}
+
+// dv_n/dt of one contact point (separation_accelerations()).
+double point_separation_acceleration(const StateView& state, const double* acceleration,
+                                     const ContactPoint& cp, const PointGeometry& g, const ContactKey& key) {
+  const Vec2 n = cp.normal;
+  const bool circles = g.a->kind == ShapeKind::circle && (!g.b || g.b->kind == ShapeKind::circle);
+  if (circles) {
+    // v_n = n . (c_B' - c_A') with n = (c_B - c_A) / d for two circles (a wall: n fixed, c_B' its rate),
+    // so dv_n/dt = n . (c_B'' - c_A'') + |w|^2 / d - (n . w)^2 / d with w = c_B' - c_A' (dn/dt = the part
+    // of w across n, over d), 0 for a wall.
+    const PointMotion ma = centre_motion(state, acceleration, key.body_a, g.a->p0, Vec2{});
+    if (!g.b) return -dot(ma.acceleration_m_s2, n);
+    const PointMotion mb = centre_motion(state, acceleration, key.body_b, g.b->p0, g.b_shift_m);
+    const Vec2 w = mb.velocity_m_s + g.b_rate_m_s - ma.velocity_m_s;
+    const Vec2 gap = g.b->p0 - g.a->p0;
+    const double d = norm(gap);
+    const double across = dot(w, perp(n));
+    return dot(mb.acceleration_m_s2 - ma.acceleration_m_s2, n) + (d > 0.0 ? across * across / d : 0.0);
+  }
+  // Other shapes: the relative acceleration of the contact point along n (the velocity term of the point's
+  // kinematics, with the accelerations for velocities); the turning of the normal and of the arms is left
+  // out.
+  const StateView accelerating{state.position, acceleration, state.body_count};
+  return point_kinematics(accelerating, nullptr, cp, key.body_a, key.body_b, !g.b, true, g.b_shift_m, Vec2{})
+      .law.separation_rate_m_s;
+}
+
+}  // namespace
+
+void evaluate_margins(const Scene& scene, const StateView& state, const ContactList& list,
+                      const std::uint8_t* branch, const double* shear_m,
+                      const std::vector<std::uint32_t>& heads, const BoundaryState* boundary,
+                      ForceWorkspace& ws, double* margins, const double* separation_acceleration_m_s2) {
+  const auto write = [&](std::size_t slot, const LawMargins<double>& m) {
+    margins[kMarginsPerSlot * slot] = m.contact;
+    margins[kMarginsPerSlot * slot + 1] = m.normal;
+    margins[kMarginsPerSlot * slot + 2] = m.tangential;
+  };
+  visit_group_points(
+      scene, state, list, heads, boundary, ws,
+      [&](std::size_t slot, const LawCoefficients<double>& push, const ContactPoint&, PointKinematics pk,
+          const PointGeometry&, const ContactKey&) {
+        if (separation_acceleration_m_s2)
+          pk.law.separation_acceleration_m_s2 = separation_acceleration_m_s2[slot];
+        write(slot, branch_margins(push, pk.law, shear_m[slot], branch_of(branch[slot])));
+      },
+      [&](std::size_t slot) {
+        const LawBranch<double> b = branch_of(branch[slot]);
+        write(slot, LawMargins<double>{b.contact ? kNoContact : -kNoContact, 1.0, 1.0});
+      });
+}
+
+void separation_accelerations(const Scene& scene, const StateView& state, const double* acceleration,
+                              const ContactList& list, const std::vector<std::uint32_t>& heads,
+                              const BoundaryState* boundary, ForceWorkspace& ws, double* out) {
+  visit_group_points(
+      scene, state, list, heads, boundary, ws,
+      [&](std::size_t slot, const LawCoefficients<double>&, const ContactPoint& cp, const PointKinematics&,
+          const PointGeometry& g, const ContactKey& key) {
+        out[slot] = point_separation_acceleration(state, acceleration, cp, g, key);
+      },
+      [&](std::size_t slot) { out[slot] = 0.0; });
+}
+
+bool acceleration_turns_slides(const Scene& scene, const StateView& state, const ContactList& list,
+                               const std::uint8_t* was, const double* shear_m, const std::uint8_t* next,
+                               const double* next_shear_m, const std::vector<std::uint32_t>& heads,
+                               const BoundaryState* boundary, ForceWorkspace& ws,
+                               const double* separation_acceleration_m_s2) {
+  bool turns = false;
+  visit_group_points(
+      scene, state, list, heads, boundary, ws,
+      [&](std::size_t slot, const LawCoefficients<double>& push, const ContactPoint&, PointKinematics pk,
+          const PointGeometry&, const ContactKey&) {
+        const auto turned = [&](std::uint8_t byte, double u) {
+          const LawBranch<double> b = branch_of(byte);
+          if (!(b.contact && b.slide)) return false;
+          const bool without = branch_margins(push, pk.law, u, b).tangential > 0.0;
+          LawKinematics<double> k = pk.law;
+          k.separation_acceleration_m_s2 = separation_acceleration_m_s2[slot];
+          return (branch_margins(push, k, u, b).tangential > 0.0) != without;
+        };
+        turns = turns || turned(was[slot], shear_m[slot]) || turned(next[slot], next_shear_m[slot]);
+      },
+      [](std::size_t) {});
+  return turns;
 }
 
 void record_contacts_at(const Scene& scene, const StateView& state, ContactList& list, ForceResult& result) {

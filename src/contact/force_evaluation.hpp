@@ -68,7 +68,26 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
 void evaluate_margins(const Scene& scene, const StateView& state, const ContactList& list,
                       const std::uint8_t* branch, const double* shear_m,
                       const std::vector<std::uint32_t>& heads, const BoundaryState* boundary,
-                      ForceWorkspace& ws, double* margins);
+                      ForceWorkspace& ws, double* margins,
+                      const double* separation_acceleration_m_s2 = nullptr);
+
+// Rate form: dv_n/dt of every slot of the groups heads (LawKinematics::separation_acceleration_m_s2, 0 for
+// a slot without a contact point) at a state whose bodies accelerate at acceleration (3N: the second
+// derivatives of x, y and theta), into out (indexed like the slots). Exact for circles on circles and walls
+// (the turning of the normal included); for other shapes the contact point's relative acceleration along n
+// only.
+void separation_accelerations(const Scene& scene, const StateView& state, const double* acceleration,
+                              const ContactList& list, const std::vector<std::uint32_t>& heads,
+                              const BoundaryState* boundary, ForceWorkspace& ws, double* out);
+
+// Rate form: whether dv_n/dt (separation_acceleration_m_s2, per slot) turns the sign of a slide margin of
+// a slot of the groups heads, under the branch it ran on (was, at shear_m) or the one decided (next, at
+// next_shear_m): the decision it would make differs from one that took dv_n/dt as 0.
+bool acceleration_turns_slides(const Scene& scene, const StateView& state, const ContactList& list,
+                               const std::uint8_t* was, const double* shear_m, const std::uint8_t* next,
+                               const double* next_shear_m, const std::vector<std::uint32_t>& heads,
+                               const BoundaryState* boundary, ForceWorkspace& ws,
+                               const double* separation_acceleration_m_s2);
 
 // The contacts of a state, for checks, pictures and statistics: builds list afresh (default skin, no
 // history, so shear springs read as unstretched) and evaluates once with record_contacts.

@@ -184,9 +184,20 @@ struct ForceRequest {
   // stages of a step (the limit moves with the normal dashpot's force, which the ride leaves out), and
   // adaptive steps shrink to nothing.
   const std::uint8_t* rolling_mode = nullptr;
+  // Rate form, with StepperHooks::decision: per slot, dv_n/dt at this state (separation_accelerations()),
+  // which the decision's slide margins take (the cap's rate, contact_branch.hpp); null: 0.
+  const double* separation_acceleration_m_s2 = nullptr;
   ForcePaths paths;
   StepperHooks hooks;
 };
+
+// The kinematics the decision of slot sees: kin with the request's dv_n/dt, if it has one.
+inline LawKinematics<double> decision_kinematics(LawKinematics<double> kin, const ForceRequest& request,
+                                                 std::size_t slot) {
+  if (request.separation_acceleration_m_s2)
+    kin.separation_acceleration_m_s2 = request.separation_acceleration_m_s2[slot];
+  return kin;
+}
 
 // Where a slot stands in the Coulomb law: apart (overlap <= 0), sticking (|F_s| below the cap) or
 // sliding (F_s on the cap, part_tangential.hpp).

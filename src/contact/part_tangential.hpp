@@ -12,11 +12,15 @@
 //   rate form (ARKODE): u_s is a state and the branch is frozen over each step (contact_branch.hpp):
 //                sticking, F_s = F_trial and du_s/dt = v_t, whatever |F_trial| becomes within the step;
 //                or sliding with the sign s fixed at the step's start, F_s = s cap and the spring riding
-//                the cap, du_s/dt = -s dcap/dt / ks with dcap/dt taken as mu kn delta_dot (the normal
-//                spring's rate, part_normal.hpp; 0 on a clipped normal branch). That omits the
-//                cn d(delta_dot)/dt part, so after every accepted step the stepper projects a sliding
-//                spring onto the cap, u_s = -F_s / ks (projected_shear), exactly what the increment form
-//                stores, and books the change of spring energy as slip. A sticking spring is left as it is.
+//                the cap, du_s/dt = -s dcap/dt / ks. The right-hand side takes dcap/dt as mu kn delta_dot
+//                (the normal spring's rate, part_normal.hpp; 0 on a clipped normal branch): it omits the
+//                cn d(delta_dot)/dt part, which needs the bodies' accelerations, so after every accepted
+//                step the stepper projects a sliding spring onto the cap, u_s = -F_s / ks
+//                (projected_shear), exactly what the increment form stores, and books the change of spring
+//                energy as slip. A sticking spring is left as it is. The slide -> stick margin below needs
+//                the whole rate (with cn > 0 the part left out is O(1), not O(dt)): with every event
+//                located the stepper gives it d(delta_dot)/dt from the accelerations of a pass of its own
+//                (LawKinematics::separation_acceleration_m_s2, contact_branch.hpp).
 //   switches     each with a margin that is positive while the branch holds (the stepper's event root
 //                when it crosses 0):
 //                  stick -> slide   cap - |F_trial|                  (|F_trial| reaches the cap)
