@@ -1091,7 +1091,10 @@ struct ArkodeStepper::Impl {
       }
       const auto recurring = static_cast<std::uint8_t>(bits & last_event_bits[j] & ~kSwitchContact);
       if (t - last_event_t[j] <= window && recurring != 0) {
-        if (t >= chatter_until[j]) ++chattering;
+        if (t >= chatter_until[j]) {  // a new sequence: the kinds of an expired one no longer count
+          ++chattering;
+          chatter_bits[j] = 0;
+        }
         chatter_bits[j] |= recurring;
         chatter_until[j] = t + choice.dt_s;
       }
