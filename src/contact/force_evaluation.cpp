@@ -725,25 +725,25 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
   }
 }
 
-// evaluate_slots_as() for the request's shear form, rolling and boundary.
+// evaluate_slots_as() with the runtime flags (shear form, rolling, boundary) turned into its template
+// arguments one at a time.
+template <bool... Known>
+void evaluate_slots_with(const std::array<bool, 3>& flags, const PassContext& ctx, std::size_t begin,
+                         std::size_t end, std::vector<ContactPoint>& scratch, Accumulator& acc) {
+  if constexpr (sizeof...(Known) == 3) {
+    (void)flags;
+    evaluate_slots_as<Known...>(ctx, begin, end, scratch, acc);
+  } else if (flags[sizeof...(Known)]) {
+    evaluate_slots_with<Known..., true>(flags, ctx, begin, end, scratch, acc);
+  } else {
+    evaluate_slots_with<Known..., false>(flags, ctx, begin, end, scratch, acc);
+  }
+}
+
 void evaluate_slots(const PassContext& ctx, std::size_t begin, std::size_t end,
                     std::vector<ContactPoint>& scratch, Accumulator& acc) {
-  const bool increment = ctx.request->form == ShearForm::increment, boundary = ctx.boundary != nullptr;
-  if (increment) {
-    if (ctx.rolling)
-      boundary ? evaluate_slots_as<true, true, true>(ctx, begin, end, scratch, acc)
-               : evaluate_slots_as<true, true, false>(ctx, begin, end, scratch, acc);
-    else
-      boundary ? evaluate_slots_as<true, false, true>(ctx, begin, end, scratch, acc)
-               : evaluate_slots_as<true, false, false>(ctx, begin, end, scratch, acc);
-  } else {
-    if (ctx.rolling)
-      boundary ? evaluate_slots_as<false, true, true>(ctx, begin, end, scratch, acc)
-               : evaluate_slots_as<false, true, false>(ctx, begin, end, scratch, acc);
-    else
-      boundary ? evaluate_slots_as<false, false, true>(ctx, begin, end, scratch, acc)
-               : evaluate_slots_as<false, false, false>(ctx, begin, end, scratch, acc);
-  }
+  evaluate_slots_with<>({ctx.request->form == ShearForm::increment, ctx.rolling, ctx.boundary != nullptr},
+                        ctx, begin, end, scratch, acc);
 }
 
 // Gravity and external loads on body i (after its contact forces); external power of loads and of

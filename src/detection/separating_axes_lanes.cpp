@@ -127,6 +127,16 @@ DEM2D_AVX2 inline void project_min(const double* xy, int padded, bool two, const
   }
 }
 
+// project_min<nb>() for 3 <= nb <= NB, unrolled per vertex count.
+template <int NB>
+DEM2D_AVX2 inline void project_min_of(int nb, const double* xy, int padded, bool two, const __m256d* nx,
+                                      const __m256d* ny, __m256d* low) {
+  if constexpr (NB > 3) {
+    if (nb < NB) return project_min_of<NB - 1>(nb, xy, padded, two, nx, ny, low);
+  }
+  project_min<NB>(xy, padded, two, nx, ny, low);
+}
+
 __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const ConvexCore& b,
                                                     double stop_above_m) {
   const int na = a.count, nb = b.count;
@@ -139,26 +149,7 @@ __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const C
     nx[g] = load_lanes(a.nxy + 4 * g, in[g]);
     ny[g] = load_lanes(a.nxy + pa + 4 * g, in[g]);
   }
-  switch (nb) {  // unrolled per vertex count
-    case 3:
-      project_min<3>(b.xy, pb, na > 4, nx, ny, low);
-      break;
-    case 4:
-      project_min<4>(b.xy, pb, na > 4, nx, ny, low);
-      break;
-    case 5:
-      project_min<5>(b.xy, pb, na > 4, nx, ny, low);
-      break;
-    case 6:
-      project_min<6>(b.xy, pb, na > 4, nx, ny, low);
-      break;
-    case 7:
-      project_min<7>(b.xy, pb, na > 4, nx, ny, low);
-      break;
-    default:
-      project_min<8>(b.xy, pb, na > 4, nx, ny, low);
-      break;
-  }
+  project_min_of<kAxisLaneVertices>(nb, b.xy, pb, na > 4, nx, ny, low);
   // s_i = min_j b_j . n_i - a_i . n_i; lanes past the last edge are never chosen.
   for (int g = 0; g < 2; ++g) {
     const __m256d offset =
