@@ -9,9 +9,11 @@
 // separation (bit for bit) and the deepest vertex must agree exactly: tolerance zero. On a stop, both must
 // stop (a separation above the bound). Poses: random ballast stones (5 to 8 vertices) and regular 3- to
 // 8-gons, apart, touching and deeply overlapping (down to a centroid inside the other core, where the
-// scan falls back to all edges), with bounds infinity, 1 mm and 0.
+// scan falls back to all edges), with bounds infinity, 1 mm and 0. The extremes along the line of
+// centroids read from the runs (run_extents_lanes) equal the scalar ones, tolerance zero as well.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -83,6 +85,18 @@ TEST(SeparatingAxesLanes, SameEdgeSeparationAndDeepestVertexAsTheScan) {
       core[k].xy = ps.xy;
       core[k].nxy = ps.nxy;
       ASSERT_TRUE(fits_axis_lanes(core[k]));
+    }
+    // The extremes along the line of centroids that the pair shortcut reads (run_extents_lanes): A's
+    // highest and B's lowest projection, exactly the scalar ones.
+    {
+      const Vec2 d = core[1].centre - core[0].centre;
+      double a_hi = -std::numeric_limits<double>::infinity(), b_lo = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < core[0].count; ++k) a_hi = std::max(a_hi, dot(core[0].vertices[k], d));
+      for (int k = 0; k < core[1].count; ++k) b_lo = std::min(b_lo, dot(core[1].vertices[k], d));
+      double lanes_hi = 0.0, lanes_lo = 0.0;
+      run_extents_lanes(core[0].xy, core[0].count, core[1].xy, core[1].count, d, lanes_hi, lanes_lo);
+      EXPECT_EQ(lanes_hi, a_hi) << "trial " << trial;
+      EXPECT_EQ(lanes_lo, b_lo) << "trial " << trial;
     }
     for (int order = 0; order < 2; ++order) {
       const ConvexCore& a = core[order];

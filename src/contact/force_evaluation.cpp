@@ -15,6 +15,7 @@
 #include "contact/skip_runs.hpp"
 #include "detection/convex_manifold.hpp"
 #include "detection/placement.hpp"
+#include "detection/separating_axes_lanes.hpp"
 #include "model/guided_body.hpp"
 
 namespace dem2d {
@@ -550,10 +551,19 @@ inline void core_extent(const PlacedShape& s, Vec2 u, double& lo, double& hi) {
 
 // Whether the cores of a and b are separated along the line from A's centroid to B's (d) by more than
 // their roundings' sum: a separating axis like any other, and the likeliest one for a pair within the skin.
+// Two polygons with coordinate runs that fit the lanes read them there (separating_axes_lanes.hpp: the same
+// extremes).
 inline bool cores_apart_along(const PlacedShape& a, const PlacedShape& b, Vec2 d) {
+  const auto fits = [](const PlacedShape& s) {
+    return s.xy != nullptr && s.vertex_count >= 3 && s.vertex_count <= kAxisLaneVertices;
+  };
   double a_lo, a_hi, b_lo, b_hi;
-  core_extent(a, d, a_lo, a_hi);
-  core_extent(b, d, b_lo, b_hi);
+  if (fits(a) && fits(b) && axis_lanes_supported()) {
+    run_extents_lanes(a.xy, a.vertex_count, b.xy, b.vertex_count, d, a_hi, b_lo);
+  } else {
+    core_extent(a, d, a_lo, a_hi);
+    core_extent(b, d, b_lo, b_hi);
+  }
   const double reach = (a.radius_m + b.radius_m) * norm(d);
   return b_lo - a_hi > reach * (1.0 + 1e-9) + 1e-300;
 }

@@ -89,21 +89,26 @@ DEM2D_AVX2 inline Choice choose(const __m256d sep[2], unsigned choosable, double
   return c;
 }
 
+// p[g]: the projections on (ux, uy) of a coordinate run's vertices 4 g .. 4 g + 3, `fill` past the last.
+DEM2D_AVX2 inline void run_projections(const double* xy, int count, __m256d ux, __m256d uy, __m256d fill,
+                                       __m256d* p) {
+  const int padded = (count + 1) & ~1;
+  for (int g = 0; g < 2; ++g) {
+    const __m256d in = lanes_below(count, 4 * g);
+    p[g] = _mm256_blendv_pd(
+        fill, dot_lanes(load_lanes(xy + 4 * g, in), load_lanes(xy + padded + 4 * g, in), ux, uy), in);
+  }
+}
+
 // B's deepest vertex along A's edge normal (nx, ny): the first of its smallest projections (0 if none is,
-// for NaN), over the padded run as the scan reads it.
+// for NaN). The scan's run also holds vertex 0 again as padding, which comes after vertex 0 itself.
 DEM2D_AVX2 inline int deepest(const ConvexCore& b, double nx, double ny) {
-  const int padded = (b.count + 1) & ~1;
-  const __m256d in0 = lanes_below(padded, 0), in1 = lanes_below(padded, 4);
-  const __m256d inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
-  const double* x = b.xy;
-  const double* y = b.xy + padded;
-  const __m256d vnx = _mm256_set1_pd(nx), vny = _mm256_set1_pd(ny);
-  const __m256d p0 = _mm256_blendv_pd(inf, dot_lanes(load_lanes(x, in0), load_lanes(y, in0), vnx, vny), in0);
-  const __m256d p1 =
-      _mm256_blendv_pd(inf, dot_lanes(load_lanes(x + 4, in1), load_lanes(y + 4, in1), vnx, vny), in1);
-  const __m256d lowest = min_all(_mm256_min_pd(p0, p1));
-  const unsigned equal = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p0, lowest, _CMP_EQ_OQ))) |
-                         static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p1, lowest, _CMP_EQ_OQ)))
+  __m256d p[2];
+  run_projections(b.xy, b.count, _mm256_set1_pd(nx), _mm256_set1_pd(ny),
+                  _mm256_set1_pd(std::numeric_limits<double>::infinity()), p);
+  const __m256d lowest = min_all(_mm256_min_pd(p[0], p[1]));
+  const unsigned equal = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p[0], lowest, _CMP_EQ_OQ))) |
+                         static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p[1], lowest, _CMP_EQ_OQ)))
                              << 4;
   return equal != 0 ? __builtin_ctz(equal) : 0;
 }
@@ -192,12 +197,27 @@ AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b, do
   return scan(a, b, stop_above_m);
 }
 
+__attribute__((target("avx2"))) void run_extents_lanes(const double* a_xy, int a_count, const double* b_xy,
+                                                       int b_count, Vec2 u, double& a_highest_m,
+                                                       double& b_lowest_m) {
+  const __m256d ux = _mm256_set1_pd(u.x), uy = _mm256_set1_pd(u.y);
+  __m256d pa[2], pb[2];
+  run_projections(a_xy, a_count, ux, uy, _mm256_set1_pd(-std::numeric_limits<double>::infinity()), pa);
+  run_projections(b_xy, b_count, ux, uy, _mm256_set1_pd(std::numeric_limits<double>::infinity()), pb);
+  a_highest_m = _mm256_cvtsd_f64(max_all(_mm256_max_pd(pa[0], pa[1])));
+  b_lowest_m = _mm256_cvtsd_f64(min_all(_mm256_min_pd(pb[0], pb[1])));
+}
+
 #else  // no AVX2 lanes for this compiler: max_separation() serves
 
 bool axis_lanes_supported() { return false; }
 
 AxisSeparation max_separation_lanes(const ConvexCore&, const ConvexCore&, double) {
   throw std::logic_error("max_separation_lanes: not built for this compiler (axis_lanes_supported)");
+}
+
+void run_extents_lanes(const double*, int, const double*, int, Vec2, double&, double&) {
+  throw std::logic_error("run_extents_lanes: not built for this compiler (axis_lanes_supported)");
 }
 
 #endif

@@ -36,4 +36,10 @@ inline bool fits_axis_lanes(const ConvexCore& c) {
 AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b,
                                     double stop_above_m = std::numeric_limits<double>::infinity());
 
+// The highest projection on u of A's vertices and the lowest of B's, from their coordinate runs (3 to
+// kAxisLaneVertices vertices each; axis_lanes_supported() true): each projection x u_x + y u_y as the
+// scalar dot product rounds it, so the extremes are the same numbers.
+void run_extents_lanes(const double* a_xy, int a_count, const double* b_xy, int b_count, Vec2 u,
+                       double& a_highest_m, double& b_lowest_m);
+
 }  // namespace dem2d
