@@ -362,8 +362,8 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
     out[slot] = flip ? core_contact(sd.x_inc, inc.radius_m, ref.radius_m, -sd.nrm, sd.s)
                      : core_contact(sd.x_ref, r_ref, r_inc, sd.nrm, sd.s);
     out[slot].stiffness_weight = 1.0;
-    const double push = norm(sd.push);
     if (sd.push.x != sd.nrm.x || sd.push.y != sd.nrm.y) {
+      const double push = norm(sd.push);
       // The force acts along the push through the incident core's point: the contact point is put on that
       // line, midway between the surfaces as measured along it.
       const Vec2 dir = sd.push * (1.0 / push);  // reference -> incident
