@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "detection/separating_axes_lanes.hpp"
+
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
@@ -217,9 +219,11 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
 
 bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out, ManifoldShare* share,
                      double reach_m) {
-  const AxisSeparation sa = max_separation(a, b, reach_m);
+  // The same separations with the edges in vector lanes where the cores fit them (separating_axes_lanes.hpp).
+  const bool lanes = fits_axis_lanes(a) && fits_axis_lanes(b) && axis_lanes_supported();
+  const AxisSeparation sa = lanes ? max_separation_lanes(a, b, reach_m) : max_separation(a, b, reach_m);
   if (sa.separation_m > reach_m) return false;
-  const AxisSeparation sb = max_separation(b, a, reach_m);
+  const AxisSeparation sb = lanes ? max_separation_lanes(b, a, reach_m) : max_separation(b, a, reach_m);
   if (sb.separation_m > reach_m) return false;
   const bool flip = sb.separation_m > sa.separation_m;
   const ConvexCore& ref = flip ? b : a;
@@ -358,8 +362,8 @@ bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out
     out[slot] = flip ? core_contact(sd.x_inc, inc.radius_m, ref.radius_m, -sd.nrm, sd.s)
                      : core_contact(sd.x_ref, r_ref, r_inc, sd.nrm, sd.s);
     out[slot].stiffness_weight = 1.0;
-    const double push = norm(sd.push);
     if (sd.push.x != sd.nrm.x || sd.push.y != sd.nrm.y) {
+      const double push = norm(sd.push);
       // The force acts along the push through the incident core's point: the contact point is put on that
       // line, midway between the surfaces as measured along it.
       const Vec2 dir = sd.push * (1.0 / push);  // reference -> incident

@@ -23,11 +23,12 @@ inline std::size_t world_xy_size(const Scene& scene) {
 
 // world_vertices and world_normals hold scene.total_polygon_vertices entries; world_xy (optional: null, or
 // world_xy_size(scene) doubles) gets the polygon's coordinate runs, which the separating axes read
-// (convex_manifold.hpp). A circle centred on its body's origin (every plain disc) is placed at the body's
-// position with no trigonometry: x + rotate(0) is x, so the result is the same.
+// (convex_manifold.hpp), and world_nxy (optional, with world_xy; as large) its edge normals' runs at the same
+// place (separating_axes_lanes.hpp). A circle centred on its body's origin (every plain disc) is placed at
+// the body's position with no trigonometry: x + rotate(0) is x, so the result is the same.
 inline void place_primitive(const Scene& scene, const StateView& state, std::uint32_t primitive,
                             Vec2* world_vertices, Vec2* world_normals, PlacedShape& out,
-                            double* world_xy = nullptr) {
+                            double* world_xy = nullptr, double* world_nxy = nullptr) {
   const PrimitiveRef& ref = scene.primitives[primitive];
   const Shape& s = scene.bodies[ref.body].shapes[ref.shape];
   const Vec2 x = state.x(ref.body);
@@ -38,6 +39,7 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
   out.vertex_count = 0;
   out.inradius_m = 0.0;
   out.xy = nullptr;
+  out.nxy = nullptr;
   if (s.kind == ShapeKind::circle && s.p0.x == 0.0 && s.p0.y == 0.0) {
     out.p0 = x;
     out.p1 = x;  // unused for circles
@@ -53,22 +55,37 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
     Vec2* v = world_vertices + offset;
     Vec2* n = world_normals + offset;
     const Vec2* body_normal = scene.polygon_edge_normal.data() + offset;
-    for (std::size_t k = 0; k < s.vertices.size(); ++k) {
-      v[k] = x + rotate(s.vertices[k], c, sn);
-      n[k] = rotate(body_normal[k], c, sn);
-    }
-    out.vertices = v;
-    out.normals = n;
-    if (world_xy) {
-      const std::size_t count = s.vertices.size(), padded = (count + 1) & ~std::size_t{1};
-      double* xy = world_xy + world_xy_start(scene, primitive);
-      for (std::size_t k = 0; k < padded; ++k) {
-        const Vec2 w = v[k < count ? k : 0];
+    const std::size_t count = s.vertices.size(), padded = (count + 1) & ~std::size_t{1};
+    // The runs are written in the same loop as the vertices and normals (the same values), and padded
+    // with vertex (normal) 0.
+    double* xy = world_xy ? world_xy + world_xy_start(scene, primitive) : nullptr;
+    double* nxy = xy && world_nxy ? world_nxy + world_xy_start(scene, primitive) : nullptr;
+    for (std::size_t k = 0; k < count; ++k) {
+      const Vec2 w = x + rotate(s.vertices[k], c, sn);
+      const Vec2 m = rotate(body_normal[k], c, sn);
+      v[k] = w;
+      n[k] = m;
+      if (xy) {
         xy[k] = w.x;
         xy[padded + k] = w.y;
       }
-      out.xy = xy;
+      if (nxy) {
+        nxy[k] = m.x;
+        nxy[padded + k] = m.y;
+      }
     }
+    if (xy && padded > count) {
+      xy[count] = v[0].x;
+      xy[padded + count] = v[0].y;
+    }
+    if (nxy && padded > count) {
+      nxy[count] = n[0].x;
+      nxy[padded + count] = n[0].y;
+    }
+    out.vertices = v;
+    out.normals = n;
+    out.xy = xy;
+    out.nxy = nxy;
     out.vertex_count = static_cast<int>(s.vertices.size());
     out.centre = x;
     out.inradius_m = scene.polygon_inradius_m[primitive];
