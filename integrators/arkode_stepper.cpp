@@ -569,14 +569,14 @@ struct ArkodeStepper::Impl {
   }
 
   // The groups (their heads, into ride_heads) with a slot in contact, sliding and on a positive normal
-  // branch under the branch bytes a or b (b may be null); returns whether there is one. A whole scan of
-  // the slots: a byte each.
+  // branch under the branch bytes a or b (b may be null), with a normal dashpot (without one the cap's
+  // rate has no dv_n/dt part); returns whether there is one. A whole scan of the slots: a byte each.
   bool collect_slide_heads(const std::uint8_t* a, const std::uint8_t* b) {
     ride_heads.clear();
     constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
     for (std::size_t j = 0; j < k; ++j) {
       const bool rides = (a[j] & kRides) == kRides || (b && (b[j] & kRides) == kRides);
-      if (!rides) continue;
+      if (!rides || !(list.slots[j].normal_damping_n_s_m > 0.0)) continue;
       const std::uint32_t head = static_cast<std::uint32_t>(j - list.slots[j].key.slot);
       if (ride_heads.empty() || ride_heads.back() != head) ride_heads.push_back(head);
     }
@@ -616,14 +616,14 @@ struct ArkodeStepper::Impl {
     return true;
   }
   // The event search's dv_n/dt at (time, Y) for the sliding slots of event_heads (their slide margins),
-  // from a pass of its own under the step's branches; null when none slides.
+  // from a pass of its own under the step's branches; null when none with a normal dashpot slides.
   const double* event_separation_accelerations(double time, const double* Y) {
     if (choice.events != EventMode::all) return nullptr;
     bool any = false;
     constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
     for (const std::uint32_t head : event_heads)
       for (std::size_t j = head; j < head + list.slots[head].slot_count; ++j)
-        any = any || (branch[j] & kRides) == kRides;
+        any = any || ((branch[j] & kRides) == kRides && list.slots[j].normal_damping_n_s_m > 0.0);
     if (!any) return nullptr;
     ride_heads = event_heads;
     separation_accelerations_at(time, Y, accelerations_under_branch(time, Y));
