@@ -473,6 +473,22 @@ struct ArkodeStepper::Impl {
     split.slot_bound = p.slot_bound;
   }
 
+  // A rate-form request at (time, Y) under the branches the step runs on (none without slots), its rolling
+  // branches frozen (rolling_mode) where frozen_rolling, else decided by the state; records nothing.
+  ForceRequest branch_request(double time, const double* Y, bool frozen_rolling) {
+    ForceRequest req;
+    req.paths = choice.paths;
+    req.form = ShearForm::rate;
+    req.shear_displacement_m = k ? Y + layout().shear() : nullptr;
+    if (rolling) req.rolling_angle_rad = k ? Y + layout().rolling_angle() : nullptr;
+    req.branch = k ? branch.data() : nullptr;
+    if (frozen_rolling) req.rolling_mode = rolling_mode.data();
+    req.load_scale = load_scale(time);
+    req.boundary = boundary_at(time);
+    req.record_normal_force = false;
+    return req;
+  }
+
   // One force evaluation at Y (layout()); remember: keep it as the cached evaluation. With d, the bodies'
   // derivative is written in the pass (*filled = true; not on a cache hit).
   // free: the rolling branches decided by the state, not the frozen ones (rolling_mode).
@@ -482,18 +498,9 @@ struct ArkodeStepper::Impl {
     const bool frozen = rolling && !free && rolling_mode.size() == k && k > 0;
     if (cache_valid && time == cache_t && (frozen ? cache_under_modes : cache_free) && cached_state_is(Y))
       return res;
-    ForceRequest req;
-    req.paths = choice.paths;
-    req.form = ShearForm::rate;
-    req.shear_displacement_m = k ? Y + layout().shear() : nullptr;
-    if (rolling) req.rolling_angle_rad = k ? Y + layout().rolling_angle() : nullptr;
-    req.branch = k ? branch.data() : nullptr;
-    if (frozen) req.rolling_mode = rolling_mode.data();
-    req.load_scale = load_scale(time);
-    req.boundary = boundary_at(time);
+    ForceRequest req = branch_request(time, Y, frozen);  // the normal forces are not used by the adapter
     hook_derivative(req, d);
     if (filled) *filled = d != nullptr;
-    req.record_normal_force = false;               // not used by the adapter
     req.record_shear_force = remember && rolling;  // project_rolling() reads the phases and the moments
     // A stage that is not kept writes du_s/dt straight into ARKODE's derivative (a kept one may be
     // served again from the cache, so its rates stay in res).
@@ -524,16 +531,7 @@ struct ArkodeStepper::Impl {
   const ForceResult& evaluate_decided(double time, const double* Y, bool fused, Derivative* d = nullptr,
                                       bool* filled = nullptr) {
     const std::size_t m = size();
-    ForceRequest req;
-    req.paths = choice.paths;
-    req.form = ShearForm::rate;
-    req.shear_displacement_m = k ? Y + layout().shear() : nullptr;
-    if (rolling) req.rolling_angle_rad = k ? Y + layout().rolling_angle() : nullptr;
-    if (rolling && rolling_mode.size() == k && k) req.rolling_mode = rolling_mode.data();
-    req.branch = k ? branch.data() : nullptr;
-    req.load_scale = load_scale(time);
-    req.boundary = boundary_at(time);
-    req.record_normal_force = false;
+    ForceRequest req = branch_request(time, Y, rolling && rolling_mode.size() == k && k);
     decision.switches = choice.events != EventMode::none;
     if (k) {
       req.hooks.decision = &decision;
@@ -589,12 +587,13 @@ struct ArkodeStepper::Impl {
     derivative_of(d, f, 0, n);
     if (local_damping) add_local_damping(Y, f, ride_derivative.data());
   }
-  // dv_n/dt of the slots of ride_heads at Y from the bodies' accelerations A (3N), into
+  // dv_n/dt of the slots of the groups heads at Y from the bodies' accelerations A (3N), into
   // separation_acceleration.
-  void separation_accelerations_at(double time, const double* Y, const double* A) {
+  void separation_accelerations_at(double time, const double* Y, const double* A,
+                                   const std::vector<std::uint32_t>& heads) {
     separation_acceleration.assign(k, 0.0);
-    separation_accelerations(scene, StateView{Y, Y + 3 * n, n}, A, list, ride_heads, boundary_at(time),
-                             ride_ws, separation_acceleration.data());
+    separation_accelerations(scene, StateView{Y, Y + 3 * n, n}, A, list, heads, boundary_at(time), ride_ws,
+                             separation_acceleration.data());
   }
   // After a decision at Y (req): whether dv_n/dt of the sliding slots (of the branch the step ran on or the
   // one decided), from the accelerations under the branch the step ran on (those the event search's
@@ -602,10 +601,7 @@ struct ArkodeStepper::Impl {
   // in req).
   bool redecide_slides(double time, const double* Y, ForceRequest& req) {
     if (!collect_slide_heads(branch.data(), decision.next.data())) return false;
-    const std::vector<std::uint32_t> heads = ride_heads;
-    const double* A = accelerations_under_branch(time, Y);
-    ride_heads = heads;
-    separation_accelerations_at(time, Y, A);
+    separation_accelerations_at(time, Y, accelerations_under_branch(time, Y), ride_heads);
     const StateView state{Y, Y + 3 * n, n};
     if (!acceleration_turns_slides(scene, state, list, branch.data(), Y + layout().shear(),
                                    decision.next.data(), decision.projected_shear_m.data(), ride_heads,
@@ -625,22 +621,12 @@ struct ArkodeStepper::Impl {
       for (std::size_t j = head; j < head + list.slots[head].slot_count; ++j)
         any = any || ((branch[j] & kRides) == kRides && list.slots[j].normal_damping_n_s_m > 0.0);
     if (!any) return nullptr;
-    ride_heads = event_heads;
-    separation_accelerations_at(time, Y, accelerations_under_branch(time, Y));
+    separation_accelerations_at(time, Y, accelerations_under_branch(time, Y), event_heads);
     return separation_acceleration.data();
   }
   // The bodies' accelerations (3N) at (time, Y) under the branches the step ran on, from a pass of its own.
   const double* accelerations_under_branch(double time, const double* Y) {
-    ForceRequest req;
-    req.paths = choice.paths;
-    req.form = ShearForm::rate;
-    req.shear_displacement_m = Y + layout().shear();
-    if (rolling) req.rolling_angle_rad = Y + layout().rolling_angle();
-    if (rolling && rolling_mode.size() == k) req.rolling_mode = rolling_mode.data();
-    req.branch = branch.data();
-    req.load_scale = load_scale(time);
-    req.boundary = boundary_at(time);
-    req.record_normal_force = false;
+    const ForceRequest req = branch_request(time, Y, rolling && rolling_mode.size() == k);
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, ride_ws, ride_res);
     ++own.force_evaluations;
     derivative_from_forces(Y, ride_res.generalized_force.data());
@@ -922,15 +908,7 @@ struct ArkodeStepper::Impl {
   // A pass at (time, Y) under the step's branches, its rolling branches frozen (rolling_mode) or, free, as
   // the state decides them; with the normal forces and the rolling spring moments.
   const ForceResult& rolling_pass(double time, const double* Y, bool free) {
-    ForceRequest req;
-    req.paths = choice.paths;
-    req.form = ShearForm::rate;
-    req.shear_displacement_m = Y + layout().shear();
-    req.rolling_angle_rad = Y + layout().rolling_angle();
-    req.branch = branch.data();
-    if (!free) req.rolling_mode = rolling_mode.data();
-    req.load_scale = load_scale(time);
-    req.boundary = boundary_at(time);
+    ForceRequest req = branch_request(time, Y, !free);
     req.record_normal_force = true;
     req.record_shear_force = true;
     evaluate_forces(scene, StateView{Y, Y + 3 * n, n}, list, req, rolling_ws, rolling_res);

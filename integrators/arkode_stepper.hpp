@@ -43,9 +43,12 @@
 //      dense output (degree q - 1, linear for first-order tables), and the decision is made there (with
 //      arkode.events = all the local damping's signs too: margin s_c v_c; and the rolling branches:
 //      rolling_margin() of part_rolling.hpp, from force passes of their own). So
-//      each step integrates a smooth piece, and the kinks of the located switches fall between steps. No
-//      step is retaken: the step that crossed integrated the old branch's smooth ODE, which is the true one
-//      up to the crossing, so its dense output there is as accurate as a step's.
+//      each step integrates a smooth piece, and the kinks of the located switches fall between steps. The
+//      step that crossed integrated the old branch's smooth ODE, which is the true one up to the crossing,
+//      so for tables of order q <= 5 its dense output there is as accurate as a step's; a table of order
+//      q >= 6 (whose dense output has lower order) retakes the step from its start to the crossing
+//      (retake_to()). With arkode.events = all the slide margins take the cap's whole rate, dv_n/dt from
+//      the accelerations of a pass of their own (redecide_slides()).
 //   3. Moving walls and a deforming periodic cell (boundary_motion.hpp) are handled per step, not
 //      integrated with the state: their rates are held over a step (each stage sees the sides moved
 //      linearly from the step's start), and after the step the servo sets the next step's rates from the
