@@ -15,12 +15,29 @@
 #include "contact/skip_runs.hpp"
 #include "detection/convex_manifold.hpp"
 #include "detection/placement.hpp"
+#include "detection/reference_face.hpp"
 #include "detection/separating_axes_lanes.hpp"
 #include "model/guided_body.hpp"
 
 namespace dem2d {
 
 namespace {
+
+// The polygon pairs' remembered reference faces, one per slot (reference_face.hpp; a pair's at its head
+// slot). Each entry names its primitives, so a rebuilt list finds only its own pairs' faces; a new scene
+// forgets them all.
+FaceMemory* face_memory_of(const Scene& scene, std::size_t slots, ForceWorkspace& ws) {
+  if (scene.total_polygon_vertices == 0) return nullptr;
+  if (ws.face_scene != &scene || ws.face_primitives != scene.primitives.size() ||
+      ws.face_vertices != scene.total_polygon_vertices) {
+    ws.face_memory.clear();
+    ws.face_scene = &scene;
+    ws.face_primitives = scene.primitives.size();
+    ws.face_vertices = scene.total_polygon_vertices;
+  }
+  if (ws.face_memory.size() < slots) ws.face_memory.resize(slots);
+  return ws.face_memory.data();
+}
 
 // Places every primitive in the world frame (placement.hpp).
 void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws, std::size_t begin,
@@ -156,7 +173,8 @@ struct PassContext {
   double* scatter_force;  // serial: add straight into the generalized force
   SlotForce* slot_force;  // threaded: store per slot, gathered later
   std::uint8_t* slot_active;
-  DecisionOut decision;  // rate form with StepperHooks::decision (next null: none)
+  DecisionOut decision;     // rate form with StepperHooks::decision (next null: none)
+  FaceMemory* face_memory;  // per head slot: polygon pairs' reference faces (reference_face.hpp); null: none
 };
 
 // Rate form: what a slot that ran apart and stays apart (its overlap <= 0) writes into the decision: u_s' =
@@ -523,11 +541,37 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
 }
 
 // collide_convex() with two placed polygons' manifold called here, without the dispatch (the same call).
+// face (optional): the pair's reference face to reuse (reference_face.hpp), polygons only.
 inline bool manifold_of(const PlacedShape& a, const PlacedShape& b, ContactPoint* out, ManifoldShare* share,
-                        double reach_m) {
+                        double reach_m, FaceChoice* face = nullptr) {
   if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals)
-    return convex_manifold(placed_polygon_core(a), placed_polygon_core(b), out, share, reach_m);
+    return convex_manifold(placed_polygon_core(a), placed_polygon_core(b), out, share, reach_m, face);
   return collide_convex(a, b, out, share, reach_m);
+}
+
+// manifold_of() with the pair's remembered reference face (ctx.face_memory): reused where the pose bound
+// of reference_face.hpp proves the search would choose it again, and a new search's choice remembered.
+__attribute__((always_inline)) inline bool remembered_manifold(const PassContext& ctx, std::size_t k,
+                                                               const ContactSlot& head, const PlacedShape& a,
+                                                               const PlacedShape& b, Vec2 xa, Vec2 xb,
+                                                               ContactPoint* out, ManifoldShare* share,
+                                                               double reach_m) {
+  if (!ctx.face_memory) return manifold_of(a, b, out, share, reach_m);
+  FaceMemory& memory = ctx.face_memory[k];
+  const StateView& state = *ctx.state;
+  const PairPose pose{xb - xa, state.theta(head.key.body_a), state.theta(head.key.body_b)};
+  FaceChoice face;
+  face.reuse = face_reusable(memory, head.primitive_a, head.primitive_b, pose);
+  face.b_face = memory.b_face != 0;
+  face.edge = memory.edge;
+  const bool touching = manifold_of(a, b, out, share, reach_m, &face);
+  if (face.searched) {
+    const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
+    remember_face(memory, head.primitive_a, head.primitive_b, face, pose,
+                  primitives[head.primitive_a].bounding_radius_m,
+                  primitives[head.primitive_b].bounding_radius_m, xa, xb);
+  }
+  return touching;
 }
 
 inline bool is_convex_kind(ShapeKind k) { return k == ShapeKind::polygon || k == ShapeKind::segment; }
@@ -674,8 +718,9 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
         contact_points = &single;
       } else {
         if (manifold) {  // its two points into pair_points, not the scratch vector
-          if (!manifold_of(
-                  *pa, *pb, pair_points, &share,
+          if (!remembered_manifold(
+                  ctx, k, head, *pa, *pb, state.x(a), bs ? state.x(b) + image.shift_m : state.x(b),
+                  pair_points, &share,
                   skippable ? pa->radius_m + pb->radius_m : std::numeric_limits<double>::infinity())) {
             write_apart_decided<Increment, Rolling>(ctx, k, acc);
             write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
@@ -1072,6 +1117,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.slot_force = nullptr;
   ctx.slot_active = nullptr;
   ctx.decision = decision_out(decision);
+  ctx.face_memory = place ? face_memory_of(scene, n_slots, ws) : nullptr;
 
   Accumulator total;
   if (disc_kernel && !threaded) {

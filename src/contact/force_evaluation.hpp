@@ -17,6 +17,7 @@
 #include "contact/scene_model.hpp"
 #include "detection/contact_list.hpp"
 #include "detection/narrow_phase.hpp"
+#include "detection/reference_face.hpp"
 #include "model/scene.hpp"
 #include "model/state_layout.hpp"
 
@@ -56,6 +57,12 @@ struct ForceWorkspace {
   std::vector<Vec2> circle_offset_m;    // per primitive: centre in the body frame
   std::vector<Vec2> circle_centre_m;    // per primitive: world centre at this state
   SceneModel model;                     // the scene's materials as the passes read them (scene_model.hpp)
+  // Polygon pairs: each one's reference face, per slot, to reuse while provably unchanged
+  // (reference_face.hpp); valid for face_scene with its primitive and vertex counts.
+  std::vector<FaceMemory> face_memory;
+  const Scene* face_scene = nullptr;
+  std::size_t face_primitives = 0;
+  std::size_t face_vertices = 0;
 };
 
 void evaluate_forces(const Scene& scene, const StateView& state, const ContactList& list,

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "detection/separating_axes_lanes.hpp"
+#include "detection/reference_face.hpp"
 
 #ifdef __SSE2__
 #include <emmintrin.h>
@@ -218,17 +218,12 @@ AxisSeparation max_separation(const ConvexCore& a, const ConvexCore& b, double s
 }
 
 bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out, ManifoldShare* share,
-                     double reach_m) {
-  // The same separations with the edges in vector lanes where the cores fit them (separating_axes_lanes.hpp).
-  const bool lanes = fits_axis_lanes(a) && fits_axis_lanes(b) && axis_lanes_supported();
-  const AxisSeparation sa = lanes ? max_separation_lanes(a, b, reach_m) : max_separation(a, b, reach_m);
-  if (sa.separation_m > reach_m) return false;
-  const AxisSeparation sb = lanes ? max_separation_lanes(b, a, reach_m) : max_separation(b, a, reach_m);
-  if (sb.separation_m > reach_m) return false;
-  const bool flip = sb.separation_m > sa.separation_m;
+                     double reach_m, FaceChoice* face) {
+  bool flip = false;
+  AxisSeparation best;
+  if (!reference_face(a, b, reach_m, face, flip, best)) return false;
   const ConvexCore& ref = flip ? b : a;
   const ConvexCore& inc = flip ? a : b;
-  const AxisSeparation& best = flip ? sb : sa;
   const double r_ref = ref.radius_m, r_inc = inc.radius_m;
 
   // Reference face v11 -> v12 with outward normal n; along a counter-clockwise core its direction is

@@ -129,12 +129,16 @@ struct ManifoldShare {
   double along_s[2] = {0.0, 0.0};      // dL/ds of the point in slot 0, 1
 };
 
+struct FaceChoice;  // reference_face.hpp
+
 // Fills out[0], out[1] in slot order (header comment); a slot without a point gets overlap kNoContact.
 // ContactPoint::stiffness_weight holds each point's w; share (optional) how w moves. Returns false, and
-// fills nothing, when some edge separates the cores by more than reach_m (no point is within it).
+// fills nothing, when some edge separates the cores by more than reach_m (no point is within it). face
+// (optional): a reference face to reuse, and the search's choice back (reference_face.hpp; the same
+// manifold either way).
 bool convex_manifold(const ConvexCore& a, const ConvexCore& b, ContactPoint* out,
-                     ManifoldShare* share = nullptr,
-                     double reach_m = std::numeric_limits<double>::infinity());
+                     ManifoldShare* share = nullptr, double reach_m = std::numeric_limits<double>::infinity(),
+                     FaceChoice* face = nullptr);
 
 // The two sides of a segment core p0 -> p1 as edge normals: the right normal of p1 - p0, then its
 // negative (zero-length segments have no sides: callers treat them as points).

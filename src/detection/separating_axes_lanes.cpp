@@ -101,16 +101,30 @@ DEM2D_AVX2 inline void run_projections(const double* xy, int count, __m256d ux, 
 }
 
 // B's deepest vertex along A's edge normal (nx, ny): the first of its smallest projections (0 if none is,
-// for NaN). The scan's run also holds vertex 0 again as padding, which comes after vertex 0 itself.
-DEM2D_AVX2 inline int deepest(const ConvexCore& b, double nx, double ny) {
+// for NaN), and that projection (lowest_m). The scan's run also holds vertex 0 again as padding, which
+// comes after vertex 0 itself.
+DEM2D_AVX2 inline int deepest(const ConvexCore& b, double nx, double ny, double* lowest_m = nullptr) {
   __m256d p[2];
   run_projections(b.xy, b.count, _mm256_set1_pd(nx), _mm256_set1_pd(ny),
                   _mm256_set1_pd(std::numeric_limits<double>::infinity()), p);
   const __m256d lowest = min_all(_mm256_min_pd(p[0], p[1]));
+  if (lowest_m) *lowest_m = _mm256_cvtsd_f64(lowest);
   const unsigned equal = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p[0], lowest, _CMP_EQ_OQ))) |
                          static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(p[1], lowest, _CMP_EQ_OQ)))
                              << 4;
   return equal != 0 ? __builtin_ctz(equal) : 0;
+}
+
+// The largest of the separations in the lanes of `bits` (-infinity for none).
+DEM2D_AVX2 inline double max_of(const __m256d sep[2], unsigned bits) {
+  const __m256d lowest = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  const __m256d in0 = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
+      _mm256_and_si256(_mm256_set1_epi64x(bits), _mm256_setr_epi64x(1, 2, 4, 8)), _mm256_setzero_si256()));
+  const __m256d in1 = _mm256_castsi256_pd(
+      _mm256_cmpgt_epi64(_mm256_and_si256(_mm256_set1_epi64x(bits), _mm256_setr_epi64x(16, 32, 64, 128)),
+                         _mm256_setzero_si256()));
+  return _mm256_cvtsd_f64(
+      max_all(_mm256_max_pd(_mm256_blendv_pd(lowest, sep[0], in0), _mm256_blendv_pd(lowest, sep[1], in1))));
 }
 
 // low[g] = min over B's NB vertices b_j of b_j . n_i for A's edges i in group g (both groups when two).
@@ -143,7 +157,7 @@ DEM2D_AVX2 inline void project_min_of(int nb, const double* xy, int padded, bool
 }
 
 __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const ConvexCore& b,
-                                                    double stop_above_m) {
+                                                    double stop_above_m, double* others_max_m) {
   const int na = a.count, nb = b.count;
   const int pa = (na + 1) & ~1, pb = (nb + 1) & ~1;
   const __m256d in[2] = {lanes_below(na, 0), lanes_below(na, 4)};
@@ -180,6 +194,7 @@ __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const C
   best.edge = c.edge;
   best.separation_m = c.found ? c.separation_m : -std::numeric_limits<double>::infinity();
   if (c.stopped) return best;  // apart: the caller reads no deepest vertex
+  if (others_max_m) *others_max_m = max_of(sep, every & ~(1u << best.edge));
   const double* n = a.nxy;
   best.support = deepest(b, n[best.edge], n[pa + best.edge]);
   return best;
@@ -192,9 +207,24 @@ bool axis_lanes_supported() {
   return avx2;
 }
 
-AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b, double stop_above_m) {
+AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b, double stop_above_m,
+                                    double* others_max_m) {
   assert(fits_axis_lanes(a) && fits_axis_lanes(b));
-  return scan(a, b, stop_above_m);
+  return scan(a, b, stop_above_m, others_max_m);
+}
+
+__attribute__((target("avx2"))) AxisSeparation edge_separation_lanes(const ConvexCore& a, const ConvexCore& b,
+                                                                     int edge) {
+  assert(fits_axis_lanes(a) && fits_axis_lanes(b) && edge >= 0 && edge < a.count);
+  const int pa = (a.count + 1) & ~1;
+  const double nx = a.nxy[edge], ny = a.nxy[pa + edge];
+  AxisSeparation s;
+  double lowest = 0.0;
+  s.edge = edge;
+  s.support = deepest(b, nx, ny, &lowest);
+  // The scan's s_i = min_j b_j . n_i - a_i . n_i, each product and sum rounded as there.
+  s.separation_m = lowest - (a.xy[edge] * nx + a.xy[pa + edge] * ny);
+  return s;
 }
 
 __attribute__((target("avx2"))) void run_extents_lanes(const double* a_xy, int a_count, const double* b_xy,
@@ -214,6 +244,10 @@ bool axis_lanes_supported() { return false; }
 
 AxisSeparation max_separation_lanes(const ConvexCore&, const ConvexCore&, double) {
   throw std::logic_error("max_separation_lanes: not built for this compiler (axis_lanes_supported)");
+}
+
+AxisSeparation edge_separation_lanes(const ConvexCore&, const ConvexCore&, int) {
+  throw std::logic_error("edge_separation_lanes: not built for this compiler (axis_lanes_supported)");
 }
 
 void run_extents_lanes(const double*, int, const double*, int, Vec2, double&, double&) {

@@ -33,8 +33,15 @@ inline bool fits_axis_lanes(const ConvexCore& c) {
 }
 
 // max_separation(a, b, stop_above_m) for two cores that fit the lanes (axis_lanes_supported() true).
+// others_max_m (optional): where no edge stops the search, the largest separation of A's other edges than
+// the one returned, facing B or not (-infinity for none); untouched on a stop.
 AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b,
-                                    double stop_above_m = std::numeric_limits<double>::infinity());
+                                    double stop_above_m = std::numeric_limits<double>::infinity(),
+                                    double* others_max_m = nullptr);
+
+// The separation of B from A's edge `edge` and B's deepest vertex for it, by the expressions of
+// max_separation_lanes() (the same bits as its result where it returns that edge).
+AxisSeparation edge_separation_lanes(const ConvexCore& a, const ConvexCore& b, int edge);
 
 // The highest projection on u of A's vertices and the lowest of B's, from their coordinate runs (3 to
 // kAxisLaneVertices vertices each; axis_lanes_supported() true): each projection x u_x + y u_y as the
