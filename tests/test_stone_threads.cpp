@@ -13,8 +13,9 @@
 // them, so positions and velocities after the run are identical bit for bit to the serial pass's (memcmp)
 // for 2 threads; the pass with its shortcuts off (ForcePaths::circle_fast_path = false, which also
 // turns the polygon pairs' shortcuts off) gives the same bits too, since a skipped pair writes what an
-// evaluated pair out of contact writes. The energy sums are added per thread, then in thread order: equal
-// to the serial ones within 1e-9 relative (round-off of the reordered sum).
+// evaluated pair out of contact writes; the pass that searches every pair's reference face (no face reused,
+// ForcePaths::face_reuse = false) the same bits and ledger as well. The energy sums are added per thread,
+// then in thread order: equal to the serial ones within 1e-9 relative (round-off of the reordered sum).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -94,6 +95,19 @@ TEST(StoneThreads, TwoThreadsGiveTheSerialBits) {
   EXPECT_NEAR(threaded.row.spring_j, serial.row.spring_j, 1e-9 * std::abs(serial.row.spring_j));
   EXPECT_NEAR(threaded.row.damping_j, serial.row.damping_j, 1e-9 * std::abs(serial.row.damping_j));
   EXPECT_NEAR(threaded.row.slip_j, serial.row.slip_j, 1e-9 * std::abs(serial.row.slip_j));
+}
+
+// The reference faces reused while provably unchanged (reference_face.hpp) give the bits of a search at
+// every evaluation: the same state after the run, and the same ledger.
+TEST(StoneThreads, ReusedReferenceFacesChangeNoBits) {
+  ForcePaths searched;
+  searched.face_reuse = false;
+  const Outcome reused = run(1), every = run(1, searched);
+  EXPECT_GT(reused.contacts_seen, 100u);
+  EXPECT_TRUE(same_bits(reused.state, every.state));
+  EXPECT_EQ(reused.row.spring_j, every.row.spring_j);
+  EXPECT_EQ(reused.row.damping_j, every.row.damping_j);
+  EXPECT_EQ(reused.row.slip_j, every.row.slip_j);
 }
 
 TEST(StoneThreads, PairShortcutsChangeNoBits) {

@@ -1117,7 +1117,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.slot_force = nullptr;
   ctx.slot_active = nullptr;
   ctx.decision = decision_out(decision);
-  ctx.face_memory = place ? face_memory_of(scene, n_slots, ws) : nullptr;
+  ctx.face_memory = place && options.face_reuse ? face_memory_of(scene, n_slots, ws) : nullptr;
 
   Accumulator total;
   if (disc_kernel && !threaded) {

@@ -35,6 +35,9 @@ struct ForcePaths {
   bool disc_kernel = true;
   // With the disc kernel, blocks of vector lanes (disc_force_lanes.hpp; same bits).
   bool disc_lanes = true;
+  // Polygon pairs reuse their reference face while it provably is the separating axes' choice
+  // (reference_face.hpp; same bits).
+  bool face_reuse = true;
   // OpenMP over slots when omp_get_max_threads() > 1 (off by default: docs/performance.md), and the
   // steppers' own loops over long arrays (loop_threaded()).
   bool threaded = false;
