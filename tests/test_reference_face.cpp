@@ -10,7 +10,9 @@
 // numbers), and a new search must choose that same edge. Poses: random ballast stones (5 to 8 vertices,
 // rounding 0.5 mm) touching, interpenetrating and just apart, each moved from a remembered pose by steps
 // from 1e-7 m to 1e-2 m (and rad per 10 mm), so that both outcomes of the bound occur: the test also holds
-// that faces were reused and that some were not.
+// that faces were reused and that some were not. A pair the search found apart (an edge separating the
+// cores by more than the reach, 1 mm here on every other trial) must be found apart again where the bound
+// says it stays so.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,7 +79,7 @@ TEST(ReferenceFace, ReusedFaceGivesTheSearchedManifold) {
                     normal_runs.data());
     return placed_polygon_core(placed[p]);
   };
-  int reused = 0, searched = 0, compared = 0;
+  int reused = 0, searched = 0, compared = 0, apart = 0;
   for (int trial = 0; trial < 1500; ++trial) {
     const std::uint32_t ia = static_cast<std::uint32_t>(trial % stones);
     const std::uint32_t ib = (ia + 1 + static_cast<std::uint32_t>(u(rng) * (stones - 1))) % stones;
@@ -99,7 +101,8 @@ TEST(ReferenceFace, ReusedFaceGivesTheSearchedManifold) {
     ManifoldShare share;
     FaceChoice first;
     ConvexCore a = place(ia), b = place(ib);
-    if (!convex_manifold(a, b, out, &share, reach_m, &first) || !first.searched) continue;
+    convex_manifold(a, b, out, &share, reach_m, &first);
+    if (!first.searched) continue;
     FaceMemory memory;
     remember_face(memory, ia, ib, first, pose_now(), r_a, r_b, state.view().x(ia), state.view().x(ib));
     const Vec2 xb0 = state.view().x(ib);
@@ -124,6 +127,7 @@ TEST(ReferenceFace, ReusedFaceGivesTheSearchedManifold) {
       ASSERT_EQ(searched_touch, reused_touch) << "trial " << trial << " step " << step;
       if (!again.reuse) continue;
       if (!again.searched) ++reused;
+      if (memory.apart) ++apart;
       if (!searched_touch) continue;
       ++compared;
       // The search itself chooses the remembered face again.
@@ -139,6 +143,7 @@ TEST(ReferenceFace, ReusedFaceGivesTheSearchedManifold) {
   EXPECT_GT(searched, 500);
   EXPECT_GT(compared, 1000);
   EXPECT_GT(reused, 1000);
+  EXPECT_GT(apart, 100);  // pairs remembered apart were found apart again without a search
 }
 
 // A remembered face names its pair: another pair of primitives, or a tie (no margin), is never reused.

@@ -564,6 +564,7 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
   face.reuse = face_reusable(memory, head.primitive_a, head.primitive_b, pose);
   face.b_face = memory.b_face != 0;
   face.edge = memory.edge;
+  face.apart = memory.apart != 0;
   const bool touching = manifold_of(a, b, out, share, reach_m, &face);
   if (face.searched) {
     const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;

@@ -16,6 +16,11 @@
 // the one the search would give. The search prefers the edges that face the other core's centre, so a
 // reused edge must still face it, or the search runs. Ties (M = 0) are never reused.
 //
+// A pair the search found apart, some edge separating the cores by more than the reach r_A + r_B (by s_i -
+// reach), stays apart while D + e < s_i - reach (one side of the bound only): that edge still separates them
+// by more, so the search, whose edges facing the other centre include it, would stop again, and nothing is
+// computed. Only a finite reach stops the search (a pair that may owe a force is searched whole).
+//
 // Only the lanes' search (cores with coordinate runs, separating_axes_lanes.hpp) is remembered.
 #pragma once
 
@@ -32,6 +37,7 @@ namespace dem2d {
 // What convex_manifold() is given and gives back about the reference face.
 struct FaceChoice {
   bool reuse = false;     // in: the edge below is still the search's choice (face_reusable)
+  bool apart = false;     // in / out: the edge separates the cores by more than the reach (margin_m more)
   bool b_face = false;    // in / out: the face is B's
   int edge = 0;           // in / out
   bool searched = false;  // out: the search ran and chose b_face, edge with margin_m
@@ -52,12 +58,14 @@ struct PairPose {
 };
 
 // One manifold pair's remembered face: for primitives (primitive_a, primitive_b), chosen at `pose`, and
-// the largest pose bound D that keeps it, limit_m = (M - e) / 2. The default matches no pair.
+// the largest pose bound D that keeps it, limit_m = (M - e) / 2 (apart: s_i - reach - e). The default matches
+// no pair.
 struct FaceMemory {
   std::uint32_t primitive_a = std::numeric_limits<std::uint32_t>::max();
   std::uint32_t primitive_b = std::numeric_limits<std::uint32_t>::max();
   std::uint8_t b_face = 0;
   std::uint8_t edge = 0;
+  std::uint8_t apart = 0;  // FaceChoice::apart
   double limit_m = -1.0;
   double gap_l1_m = 0.0;        // |d|_1 at the pose (|v|_1 >= |v| stands in for the norms)
   double vertex_reach_m = 0.0;  // max(r_A, r_B)
@@ -86,6 +94,7 @@ inline void remember_face(FaceMemory& m, std::uint32_t primitive_a, std::uint32_
   m.primitive_b = primitive_b;
   m.b_face = choice.b_face ? 1 : 0;
   m.edge = static_cast<std::uint8_t>(choice.edge);
+  m.apart = choice.apart ? 1 : 0;
   m.gap_l1_m = std::abs(now.gap_m.x) + std::abs(now.gap_m.y);
   m.vertex_reach_m = std::max(r_a_m, r_b_m);
   // e: the separations are computed from world coordinates of size |x| + r to a few ulps each, and the
@@ -95,7 +104,7 @@ inline void remember_face(FaceMemory& m, std::uint32_t primitive_a, std::uint32_
   const double rounding_m =
       2e-12 * (std::abs(xa.x) + std::abs(xa.y) + std::abs(xb.x) + std::abs(xb.y) + r_a_m + r_b_m +
                (std::abs(now.theta_a_rad) + std::abs(now.theta_b_rad) + 1.0) * (r_a_m + r_b_m + m.gap_l1_m));
-  m.limit_m = 0.5 * (choice.margin_m - rounding_m);
+  m.limit_m = choice.apart ? choice.margin_m - rounding_m : 0.5 * (choice.margin_m - rounding_m);
   if (!(m.limit_m > 0.0)) m.limit_m = -1.0;  // a tie, or not finite: never reused
   m.pose = now;
 }
