@@ -7,9 +7,11 @@
 // normal runs the placed normals likewise; the contact manifold (convex_manifold.hpp: points, normals,
 // overlaps, weights, sharing data) of random stone pairs at random poses, apart, touching and
 // overlapping, is bit for bit the same with the runs (and the lanes, where the processor has them) as
-// without them (memcmp), since all scan the same products and sums, rounded alike.
+// without them (memcmp), since all scan the same products and sums, rounded alike. Placement in lanes
+// writes what the scalar formula gives (LanesPlaceAsTheFormula below).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -85,6 +87,69 @@ TEST(PlacementRuns, ManifoldReadsTheRunsAsTheVertices) {
     }
   }
   EXPECT_GT(touching, 100);  // the poses reach contact often enough to mean something
+}
+
+// Placement in lanes (placement_lanes.hpp) against the defining formula, w = x + rotate(v, cos theta,
+// sin theta) and m = rotate(n, cos theta, sin theta) (vec2.hpp) for every vertex v and body-frame edge
+// normal n, written as (x, y) pairs and as runs: regular 3- to 8-gons and random stones at random
+// positions and angles (also theta = 0 exactly), bit for bit
+// (tolerance zero: the same products and sums, rounded alike).
+TEST(PlacementRuns, LanesPlaceAsTheFormula) {
+  if (!placement_lanes_supported()) GTEST_SKIP() << "no AVX2 lanes on this build or processor";
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  testing::SceneBuilder sb;
+  for (int count = 3; count <= kPlacementLaneVertices; ++count) {
+    Shape s;
+    s.kind = ShapeKind::polygon;
+    s.radius_m = 5e-4;
+    for (int k = 0; k < count; ++k) s.vertices.push_back(rotate(Vec2{0.03, 0.0}, 2.0 * kPi * k / count));
+    sb.add({s});
+  }
+  const StoneShapeSettings shape;
+  for (int i = 0; i < 4; ++i) {
+    Shape s;
+    s.kind = ShapeKind::polygon;
+    s.radius_m = 5e-4;
+    s.vertices = random_stone(rng, 0.03 + 0.02 * u(rng), shape).ring;
+    sb.add({s});
+  }
+  const Scene& scene = sb.finalize();
+  BodyStateArray state = sb.state();
+  std::vector<Vec2> vertices(scene.total_polygon_vertices), normals(scene.total_polygon_vertices);
+  std::vector<double> runs(world_xy_size(scene)), normal_runs(world_xy_size(scene));
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  int placed_vertices = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    for (std::uint32_t p = 0; p < scene.primitives.size(); ++p) {
+      double* x = state.position() + 3 * scene.primitives[p].body;
+      x[0] = 10.0 * (u(rng) - 0.5);
+      x[1] = 10.0 * (u(rng) - 0.5);
+      x[2] = trial == 0 ? 0.0 : 100.0 * (u(rng) - 0.5);
+      PlacedShape placed;
+      place_primitive(scene, state.view(), p, vertices.data(), normals.data(), placed, runs.data(),
+                      normal_runs.data());
+      const Shape& shape_p = scene.bodies[scene.primitives[p].body].shapes[scene.primitives[p].shape];
+      const Vec2* body_normal = scene.polygon_edge_normal.data() + scene.shape_vertex_offset[p];
+      const double c = std::cos(x[2]), sn = std::sin(x[2]);
+      const int count = placed.vertex_count, padded = (count + 1) & ~1;
+      for (int k = 0; k < count; ++k, ++placed_vertices) {
+        const Vec2 w = Vec2{x[0], x[1]} + rotate(shape_p.vertices[k], c, sn);
+        const Vec2 m = rotate(body_normal[k], c, sn);
+        ASSERT_TRUE(same(placed.vertices[k].x, w.x) && same(placed.vertices[k].y, w.y)) << p << " " << k;
+        ASSERT_TRUE(same(placed.normals[k].x, m.x) && same(placed.normals[k].y, m.y)) << p << " " << k;
+        ASSERT_TRUE(same(placed.xy[k], w.x) && same(placed.xy[padded + k], w.y)) << p << " " << k;
+        ASSERT_TRUE(same(placed.nxy[k], m.x) && same(placed.nxy[padded + k], m.y)) << p << " " << k;
+      }
+      if (padded > count) {  // the pad entry is vertex (normal) 0
+        EXPECT_TRUE(same(placed.xy[count], placed.vertices[0].x) &&
+                    same(placed.xy[padded + count], placed.vertices[0].y));
+        EXPECT_TRUE(same(placed.nxy[count], placed.normals[0].x) &&
+                    same(placed.nxy[padded + count], placed.normals[0].y));
+      }
+    }
+  }
+  EXPECT_GT(placed_vertices, 1000);
 }
 
 }  // namespace

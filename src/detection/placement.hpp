@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "detection/narrow_phase.hpp"
+#include "detection/placement_lanes.hpp"
 #include "model/scene.hpp"
 #include "model/state_layout.hpp"
 
@@ -60,27 +61,32 @@ inline void place_primitive(const Scene& scene, const StateView& state, std::uin
     // with vertex (normal) 0.
     double* xy = world_xy ? world_xy + world_xy_start(scene, primitive) : nullptr;
     double* nxy = xy && world_nxy ? world_nxy + world_xy_start(scene, primitive) : nullptr;
-    for (std::size_t k = 0; k < count; ++k) {
-      const Vec2 w = x + rotate(s.vertices[k], c, sn);
-      const Vec2 m = rotate(body_normal[k], c, sn);
-      v[k] = w;
-      n[k] = m;
-      if (xy) {
-        xy[k] = w.x;
-        xy[padded + k] = w.y;
+    if (nxy && count <= kPlacementLaneVertices && placement_lanes_supported()) {
+      // The same numbers four vertices at a time (placement_lanes.hpp).
+      place_polygon_lanes(s.vertices.data(), body_normal, static_cast<int>(count), x, c, sn, v, n, xy, nxy);
+    } else {
+      for (std::size_t k = 0; k < count; ++k) {
+        const Vec2 w = x + rotate(s.vertices[k], c, sn);
+        const Vec2 m = rotate(body_normal[k], c, sn);
+        v[k] = w;
+        n[k] = m;
+        if (xy) {
+          xy[k] = w.x;
+          xy[padded + k] = w.y;
+        }
+        if (nxy) {
+          nxy[k] = m.x;
+          nxy[padded + k] = m.y;
+        }
       }
-      if (nxy) {
-        nxy[k] = m.x;
-        nxy[padded + k] = m.y;
+      if (xy && padded > count) {
+        xy[count] = v[0].x;
+        xy[padded + count] = v[0].y;
       }
-    }
-    if (xy && padded > count) {
-      xy[count] = v[0].x;
-      xy[padded + count] = v[0].y;
-    }
-    if (nxy && padded > count) {
-      nxy[count] = n[0].x;
-      nxy[padded + count] = n[0].y;
+      if (nxy && padded > count) {
+        nxy[count] = n[0].x;
+        nxy[padded + count] = n[0].y;
+      }
     }
     out.vertices = v;
     out.normals = n;
