@@ -1042,6 +1042,10 @@ struct ArkodeStepper::Impl {
       own.event_evaluations += found.evaluations;
       if (!retake_to_events || !(found.t_s - t_prev > 1e-9 * (t - t_prev))) {
         interpolate(found.t_s);
+        if (retake_to_events) {  // kept: the dense output's first 1e-9 of the step, not the step
+          kept_step_power = std::pow(found.t_s - t_prev, table_order + 1);
+          kept_h = found.t_s - t_prev;
+        }
         t = found.t_s;
         break;
       }
@@ -1230,17 +1234,30 @@ struct ArkodeStepper::Impl {
   // crossed switch has not crossed yet in that more accurate state, the next step finds it again just
   // after and retakes again, closer.
   bool retake_to_events = false;
+  // ArkodeCounters::step_power_sum and step_length_sum: h^(q+1) and h of the step being taken, or of its
+  // retake, added once the step is kept.
+  int table_order = 0;
+  double kept_step_power = 0.0, kept_h = 0.0;
+  double last_step_length() const {
+    sunrealtype h = 0.0;
+    return ERKStepGetLastStep(mem, &h) == ARK_SUCCESS ? std::abs(h) : 0.0;
+  }
+  double last_step_power() const { return std::pow(last_step_length(), table_order + 1); }
   void retake_to(double t_event) {
     std::copy(y_prev.begin(), y_prev.end(), y_data.begin());
     t = t_prev;
     reset(t_prev, "ERKStepReset (retaking a step to an event)");
     check(ERKStepSetStopTime(mem, t_event), "ERKStepSetStopTime (retaking a step to an event)");
     const double tol = 16.0 * std::numeric_limits<double>::epsilon() * (std::abs(t_event) + choice.dt_s);
+    kept_step_power = 0.0;  // the step cut here is discarded; its retake is kept
+    kept_h = 0.0;
     while (t < t_event - tol) {
       double tret = t;
       const int flag = ERKStepEvolve(mem, t_event, y, &tret, ARK_ONE_STEP);
       settle_arkode_vectors();
       check(flag, "ERKStepEvolve (retaking a step to an event)");
+      kept_step_power += last_step_power();
+      kept_h += last_step_length();
       t = tret;
     }
     t = t_event;
@@ -1281,6 +1298,8 @@ struct ArkodeStepper::Impl {
     const int flag = ERKStepEvolve(mem, t_end, y, &tret, ARK_ONE_STEP);
     settle_arkode_vectors();  // the adapter may read and write y's data from here on (arkode_vector_ops.hpp)
     check(flag, "ERKStepEvolve");
+    kept_step_power = last_step_power();
+    kept_h = last_step_length();
     t = tret;
     const double end_tol = 1e3 * std::numeric_limits<double>::epsilon() * (std::abs(t_end) + choice.dt_s);
     if (t >= t_end - end_tol && !whole_steps()) t = t_end;
@@ -1288,6 +1307,8 @@ struct ArkodeStepper::Impl {
     if (constant_dense_output && choice.events != EventMode::none)
       copy_state(y_data.data(), size(), y_step_end);
     after_accepted_step();  // an event may cut the step short
+    own.step_power_sum += kept_step_power;
+    own.step_length_sum += kept_h;
     return t >= t_end - end_tol;
   }
 
@@ -1306,6 +1327,7 @@ struct ArkodeStepper::Impl {
     check(ERKStepSetTable(mem, table.get()), "ERKStepSetTable");
     constant_dense_output = table->q <= 1;
     retake_to_events = table->q >= 6;
+    table_order = table->q;
     int at_end = 0;
     for (int i = 1; i < table->stages; ++i) at_end += table->c[i] == 1.0 ? 1 : 0;
     end_calls_expected = at_end;

@@ -99,6 +99,13 @@ struct ArkodeCounters {
   long projections = 0;        // accepted steps whose Coulomb projection changed u_s
   long ride_decisions = 0;     // decisions made again with the sliding slots' dv_n/dt (redecide_slides)
   long force_evaluations = 0;  // calls of evaluate_forces (RHS, decisions, rows), cache hits excluded
+  // sum of h^(q+1) and of h over the ERK steps whose results the run kept (h: the step's length, q: the
+  // table's order). A step retaken to an event (tables of order >= 6) counts as its retake; a step whose
+  // dense output gave the state at an event (order < 6) counts whole. The leading global error of a
+  // table of order q is the sum of its local errors, C h^(q+1) per step, so (step_power_sum /
+  // step_length_sum)^(1/q) is the step of a uniform grid with the run's error (the energy study's order
+  // against the steps taken). Not saved in checkpoints: both restart from 0 after a restore.
+  double step_power_sum = 0.0, step_length_sum = 0.0;
 };
 
 // The last event located (arkode_events.hpp): its time, and the switches (kSwitch* bits,

@@ -18,11 +18,14 @@
 // difference (extrapolated and lagged dashpot) and every ERK table with events off and with contact events.
 // Closure: max over 40 rows of |energy_error|, over the turnover at the end (energy_turnover()). Observed
 // ledger order: least-squares slope of log closure against log dt over the levels whose closure stands
-// at least 10 times above the scene's round-off floor, estimated from the run (round_off_floor()), and
-// the slope between the two finest of those levels. Verner 8(5)6 with contact events is pre-asymptotic
-// at the coarse end (pairwise orders rising from 5.0 to 5.7 on the gas), and a level finer than 0.025 of
-// the critical step is at the floor already (measured at 0.0125: 3.1e-14 for Verner, 2.9e-14 for
-// Fehlberg 13), so its sixth order cannot be seen further down in double precision.
+// at least 10 times above the scene's round-off floor, estimated from the run (round_off_floor()), the
+// slope between the two finest of those levels, and the slope against the effective step of the steps
+// taken (effective_step()). Tables of order >= 6 retake a step to each located event, and the gas has
+// about 1150 events in its 0.1 s, 2.4 per dt at 0.2 of the critical step: most steps end at an event, so
+// the error there is that of shorter steps and falls more slowly than dt^q (Verner 8(5)6's pairwise
+// orders against dt rise from 5.0 to 5.7). Against the effective step that shortfall goes. A level
+// finer than 0.025 of the critical step is at the round-off floor already (measured at 0.0125: 3.1e-14
+// for Verner, 2.9e-14 for Fehlberg 13).
 // The long run: 20,000 steps of the gas at 0.1 of the critical step (2.1 s of flight and collisions),
 // classic-rk4 with and without contact events, central difference. Adaptive Dormand-Prince 5(4) at rtol
 // 1e-6 over 0.1 s with each event mode, against central difference's wall time.
@@ -46,6 +49,8 @@ namespace fs = std::filesystem;
 
 struct Sample {
   double dt_s = 0.0, closure = std::nan(""), turnover_j = 0.0, seconds = 0.0;
+  // sums of h^(q+1) and h over the steps the run kept (ArkodeCounters); NaN for central difference.
+  double step_power = std::nan(""), step_length = 0.0;
   long rhs = 0, events = 0, unlocated = 0, steps = 0, rejected = 0, restarts = 0;
   std::string failure;
 };
@@ -77,6 +82,8 @@ Sample run_ledger(GasKind kind, int count, const StepperChoice& choice, double t
       out.steps = c.steps;
       out.rejected = c.error_test_failures;
       out.restarts = c.restarts;
+      out.step_power = c.step_power_sum;
+      out.step_length = c.step_length_sum;
     } else {
       out.steps = static_cast<long>(steps);
     }
@@ -102,7 +109,7 @@ double rms_speed(GasKind kind, int count) {
 }
 
 void encode_sample(CheckpointWriter& w, const Sample& x) {
-  for (const double v : {x.dt_s, x.closure, x.turnover_j, x.seconds}) w.f64(v);
+  for (const double v : {x.dt_s, x.closure, x.turnover_j, x.seconds, x.step_power, x.step_length}) w.f64(v);
   for (const long v : {x.rhs, x.events, x.unlocated, x.steps, x.rejected, x.restarts})
     w.u64(static_cast<std::uint64_t>(v));
   w.text(x.failure);
@@ -110,7 +117,8 @@ void encode_sample(CheckpointWriter& w, const Sample& x) {
 
 Sample decode_sample(CheckpointReader& r) {
   Sample x;
-  for (double* v : {&x.dt_s, &x.closure, &x.turnover_j, &x.seconds}) *v = r.f64();
+  for (double* v : {&x.dt_s, &x.closure, &x.turnover_j, &x.seconds, &x.step_power, &x.step_length})
+    *v = r.f64();
   for (long* v : {&x.rhs, &x.events, &x.unlocated, &x.steps, &x.rejected, &x.restarts})
     *v = static_cast<long>(r.u64());
   x.failure = r.text();
@@ -132,18 +140,34 @@ bool figure_case(const std::string& label) {
   return false;
 }
 
+// The step of a uniform grid with the run's leading error, the sum of C h^(q+1) over its steps
+// (Hairer, Norsett & Wanner, Solving ODEs I, sec. II.3, the global error as the sum of the propagated
+// local errors): h_eff = (sum h^(q+1) / sum h)^(1/q), which is dt when every step is dt. Events cut
+// steps short (a step ends at each located event and the next starts there with dt), so at the coarse
+// levels, with one or more events per step, h_eff is well below dt and the closure falls more slowly
+// than dt^q; against h_eff it falls as h_eff^q where the error is the sum of the local errors. Tables of
+// order < 6 take the state at an event from the dense output of the whole step, so their steps are all
+// dt (but the last before each row). Central difference: dt.
+double effective_step(const Sample& s, int q) {
+  if (!std::isfinite(s.step_power)) return s.dt_s;
+  return std::pow(s.step_power / s.step_length, 1.0 / static_cast<double>(q));
+}
+
 // The ledger order over the levels whose closure is above threshold: the least-squares slope of log
-// closure against log dt over all of them, and the slope between the two finest (the asymptotic end).
+// closure against log dt over all of them, the slope between the two finest (the asymptotic end), and
+// the least-squares slope against the effective step (the order against the steps taken).
 struct LedgerOrder {
-  double fitted = std::nan(""), finest_pair = std::nan("");
+  double fitted = std::nan(""), finest_pair = std::nan(""), against_steps = std::nan("");
 };
-LedgerOrder ledger_order(const std::vector<Sample>& samples, double threshold) {
-  std::vector<double> dt, closure;
+LedgerOrder ledger_order(const std::vector<Sample>& samples, int q, double threshold) {
+  std::vector<double> dt, h_eff, closure;
   for (const Sample& s : samples) {
     dt.push_back(s.dt_s);
+    h_eff.push_back(effective_step(s, q));
     closure.push_back(s.closure);
   }
-  return {kit::loglog_slope(dt, closure, threshold), kit::observed_order(dt, closure, threshold, 2)};
+  return {kit::loglog_slope(dt, closure, threshold), kit::observed_order(dt, closure, threshold, 2),
+          kit::loglog_slope(h_eff, closure, threshold)};
 }
 
 // The round-off floor of a scene's closure, estimated from the run: the largest closure of the order-8
@@ -265,17 +289,20 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   csv.precision(10);
   csv << "scene,integrator,formal_order,dt_over_critical,dt_s,rhs_evaluations,closure,turnover_j,events_"
          "located,"
-         "unlocated_switches,failure\n";
-  plots::Panel panel[4];
+         "unlocated_switches,effective_step_s,failure\n";
+  // Per scene: closure against dt, against the effective step, against cost.
+  plots::Panel panel[6];
   for (int s = 0; s < 2; ++s) {
     const std::string name = scene_name(scenes[s]);
-    panel[2 * s].title = name + ": ledger closure against dt";
-    panel[2 * s].xlabel = "dt (s)";
-    panel[2 * s + 1].title = name + ": ledger closure against cost";
-    panel[2 * s + 1].xlabel = "RHS evaluations";
-    for (int p = 0; p < 2; ++p) {
-      panel[2 * s + p].ylabel = "max |energy error| / turnover";
-      panel[2 * s + p].log_x = panel[2 * s + p].log_y = true;
+    panel[3 * s].title = name + ": ledger closure against dt";
+    panel[3 * s].xlabel = "dt (s)";
+    panel[3 * s + 1].title = name + ": against the steps taken";
+    panel[3 * s + 1].xlabel = "h_eff = (sum h^(q+1) / sum h)^(1/q) (s)";
+    panel[3 * s + 2].title = name + ": ledger closure against cost";
+    panel[3 * s + 2].xlabel = "RHS evaluations";
+    for (int p = 0; p < 3; ++p) {
+      panel[3 * s + p].ylabel = "max |energy error| / turnover";
+      panel[3 * s + p].log_x = panel[3 * s + p].log_y = true;
     }
   }
   std::map<std::string, double> closure_at;  // "scene/label"
@@ -294,27 +321,32 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
     const std::string key = std::string(scene_name(job.scene)) + "/" + ic.label;
     std::ostringstream series;
     series.precision(10);
-    series << "dt_s,rhs_evaluations,closure\n";
+    series << "dt_s,rhs_evaluations,closure,effective_step_s\n";
     for (std::size_t l = 0; l < job.samples.size(); ++l) {
       const Sample& x = job.samples[l];
       csv << scene_name(job.scene) << "," << ic.label << "," << ic.formal_order << "," << factors[l] << ","
           << x.dt_s << "," << x.rhs << "," << x.closure << "," << x.turnover_j << "," << x.events << ","
-          << x.unlocated << ",\"" << x.failure.substr(0, 80) << "\"\n";
-      if (x.failure.empty() && x.closure > 0.0) series << x.dt_s << "," << x.rhs << "," << x.closure << "\n";
+          << x.unlocated << "," << effective_step(x, ic.formal_order) << ",\"" << x.failure.substr(0, 80)
+          << "\"\n";
+      if (x.failure.empty() && x.closure > 0.0)
+        series << x.dt_s << "," << x.rhs << "," << x.closure << "," << effective_step(x, ic.formal_order)
+               << "\n";
       if (factors[l] == 0.1) closure_at[key] = x.closure;
     }
-    order_of[key] = ledger_order(job.samples, threshold_of[job.scene]);
+    order_of[key] = ledger_order(job.samples, ic.formal_order, threshold_of[job.scene]);
     const std::string path =
         (out / "series" / ("many_" + std::string(scene_name(job.scene)) + "_" + ic.label + ".csv")).string();
     kit::write_file(path, series.str());
     if (figure_case(ic.label)) {
       const int s = job.scene == GasKind::frictional_gas ? 0 : 1;
-      panel[2 * s].series.push_back({path, 1, 3, ic.label, "linespoints"});
-      panel[2 * s + 1].series.push_back({path, 2, 3, ic.label, "linespoints"});
+      panel[3 * s].series.push_back({path, 1, 3, ic.label, "linespoints"});
+      panel[3 * s + 1].series.push_back({path, 4, 3, ic.label, "linespoints"});
+      panel[3 * s + 2].series.push_back({path, 2, 3, ic.label, "linespoints"});
     }
   }
   kit::write_file(out / "many_body.csv", csv.str());
-  plots::plot_panels({panel[0], panel[1], panel[2], panel[3]}, 2, (out / "many_body.png").string());
+  plots::plot_panels({panel[0], panel[1], panel[2], panel[3], panel[4], panel[5]}, 3,
+                     (out / "many_body.png").string());
   std::ostringstream extra_csv;
   extra_csv.precision(10);
   extra_csv << "scene,integrator,dt_s,t_end_s,closure,turnover_j,steps,rejected,restarts,events_located,"
@@ -364,6 +396,10 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
     const auto it = order_of.find(key);
     return it == order_of.end() ? std::string("-") : kit::fixed(it->second.finest_pair, 2);
   };
+  const auto steps_order = [&](const std::string& key) {
+    const auto it = order_of.find(key);
+    return it == order_of.end() ? std::string("-") : kit::fixed(it->second.against_steps, 2);
+  };
   const auto floor_text = [&](GasKind s) {
     return std::isfinite(floor_of[s])
                ? kit::sci(floor_of[s]) + " (fit above " + kit::sci(threshold_of[s]) + ")"
@@ -381,8 +417,10 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
      << " s); closure = max |energy_error| / turnover; '+events': contact events. Order: least-squares "
         "slope of log closure against log dt over the levels whose closure is at least "
      << kit::fixed(kAboveRoundOff, 0)
-     << " times the round-off floor, and the slope between the two finest of them (finest pair). Round-off "
-        "floor, estimated from the run as the largest closure of "
+     << " times the round-off floor, the slope between the two finest of them (finest pair), and the "
+        "least-squares slope against the effective step h_eff = (sum h^(q+1) / sum h)^(1/q) over the steps "
+        "kept (against steps; h_eff is dt without events). Round-off floor, estimated from the run as the "
+        "largest closure of "
      << kFloorTable << " over every level but the coarsest (its truncation error is far below it there): gas "
      << floor_text(GasKind::frictional_gas) << ", bed " << floor_text(GasKind::settling_bed) << ".\n\n";
   md << "Without contact events the closure is bounded by about N_onsets kn (v dt)^2 / 6 / turnover at 0.1 "
@@ -391,15 +429,16 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
      << kit::sci(bound["gas"]) << ", bed " << kit::sci(bound["bed"]) << "; measured for classic-rk4: gas "
      << closure("gas/classic-rk4") << ", bed " << closure("bed/classic-rk4") << "; central difference: gas "
      << closure("gas/cd-extrapolated") << ", bed " << closure("bed/cd-extrapolated") << ".\n\n";
-  md << "| integrator | q | gas order | gas finest pair | gas closure at 0.1 dt_crit | bed order | bed "
-        "finest "
-        "pair | bed closure at 0.1 dt_crit |\n"
-        "|---|---|---|---|---|---|---|---|\n";
-  for (const kit::IntegratorCase& ic : cases)
-    md << "| " << ic.label << " | " << ic.formal_order << " | " << order("gas/" + ic.label) << " | "
-       << pair_order("gas/" + ic.label) << " | " << closure("gas/" + ic.label) << " | "
-       << order("bed/" + ic.label) << " | " << pair_order("bed/" + ic.label) << " | "
-       << closure("bed/" + ic.label) << " |\n";
+  md << "| integrator | q | gas order | gas finest pair | gas order against steps | gas closure at 0.1 "
+        "dt_crit | bed order | bed finest pair | bed order against steps | bed closure at 0.1 dt_crit |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const kit::IntegratorCase& ic : cases) {
+    md << "| " << ic.label << " | " << ic.formal_order;
+    for (const char* s : {"gas/", "bed/"})
+      md << " | " << order(s + ic.label) << " | " << pair_order(s + ic.label) << " | "
+         << steps_order(s + ic.label) << " | " << closure(s + ic.label);
+    md << " |\n";
+  }
   md << "\nLong run, " << long_steps
      << " steps of the gas at 0.1 of the critical step, and adaptive "
         "Dormand-Prince 5(4) at rtol 1e-6 over "
@@ -418,7 +457,9 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
                : std::string("-"))
        << (e.sample.failure.empty() ? "" : " (failed: " + e.sample.failure.substr(0, 60) + ")") << " |\n";
   }
-  md << "\nFigure: `many_body.png` (closure against dt and against RHS evaluations, gas and bed). Outputs: "
+  md << "\nFigure: `many_body.png` (closure against dt, the effective step and RHS evaluations, gas and "
+        "bed). "
+        "Outputs: "
         "`many_body.csv`, `long_run.csv`, `series/many_*.csv`.\n";
   return md.str();
 }
