@@ -155,9 +155,11 @@ double effective_step(const Sample& s, int q) {
 
 // The ledger order over the levels whose closure is above threshold: the least-squares slope of log
 // closure against log dt over all of them, the slope between the two finest (the asymptotic end), and
-// the least-squares slope against the effective step (the order against the steps taken).
+// the least-squares slope and the finest pair's against the effective step (the order against the steps
+// taken).
 struct LedgerOrder {
-  double fitted = std::nan(""), finest_pair = std::nan(""), against_steps = std::nan("");
+  double fitted = std::nan(""), finest_pair = std::nan(""), against_steps = std::nan(""),
+         steps_finest_pair = std::nan("");
 };
 LedgerOrder ledger_order(const std::vector<Sample>& samples, int q, double threshold) {
   std::vector<double> dt, h_eff, closure;
@@ -167,7 +169,7 @@ LedgerOrder ledger_order(const std::vector<Sample>& samples, int q, double thres
     closure.push_back(s.closure);
   }
   return {kit::loglog_slope(dt, closure, threshold), kit::observed_order(dt, closure, threshold, 2),
-          kit::loglog_slope(h_eff, closure, threshold)};
+          kit::loglog_slope(h_eff, closure, threshold), kit::observed_order(h_eff, closure, threshold, 2)};
 }
 
 // The round-off floor of a scene's closure, estimated from the run: the largest closure of the order-8
@@ -398,7 +400,9 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   };
   const auto steps_order = [&](const std::string& key) {
     const auto it = order_of.find(key);
-    return it == order_of.end() ? std::string("-") : kit::fixed(it->second.against_steps, 2);
+    return it == order_of.end() ? std::string("-")
+                                : kit::fixed(it->second.against_steps, 2) + " (" +
+                                      kit::fixed(it->second.steps_finest_pair, 2) + ")";
   };
   const auto floor_text = [&](GasKind s) {
     return std::isfinite(floor_of[s])
@@ -419,7 +423,8 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
      << kit::fixed(kAboveRoundOff, 0)
      << " times the round-off floor, the slope between the two finest of them (finest pair), and the "
         "least-squares slope against the effective step h_eff = (sum h^(q+1) / sum h)^(1/q) over the steps "
-        "kept (against steps; h_eff is dt without events). Round-off floor, estimated from the run as the "
+        "kept (against steps, with the finest pair's in brackets; h_eff is dt without events). Round-off "
+        "floor, estimated from the run as the "
         "largest closure of "
      << kFloorTable << " over every level but the coarsest (its truncation error is far below it there): gas "
      << floor_text(GasKind::frictional_gas) << ", bed " << floor_text(GasKind::settling_bed) << ".\n\n";
