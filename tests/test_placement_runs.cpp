@@ -100,20 +100,12 @@ TEST(PlacementRuns, LanesPlaceAsTheFormula) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   testing::SceneBuilder sb;
   for (int count = 3; count <= kPlacementLaneVertices; ++count) {
-    Shape s;
-    s.kind = ShapeKind::polygon;
-    s.radius_m = 5e-4;
-    for (int k = 0; k < count; ++k) s.vertices.push_back(rotate(Vec2{0.03, 0.0}, 2.0 * kPi * k / count));
-    sb.add({s});
+    std::vector<Vec2> ring;
+    for (int k = 0; k < count; ++k) ring.push_back(rotate(Vec2{0.03, 0.0}, 2.0 * kPi * k / count));
+    sb.polygon(ring);
   }
   const StoneShapeSettings shape;
-  for (int i = 0; i < 4; ++i) {
-    Shape s;
-    s.kind = ShapeKind::polygon;
-    s.radius_m = 5e-4;
-    s.vertices = random_stone(rng, 0.03 + 0.02 * u(rng), shape).ring;
-    sb.add({s});
-  }
+  for (int i = 0; i < 4; ++i) sb.polygon(random_stone(rng, 0.03 + 0.02 * u(rng), shape).ring);
   const Scene& scene = sb.finalize();
   BodyStateArray state = sb.state();
   std::vector<Vec2> vertices(scene.total_polygon_vertices), normals(scene.total_polygon_vertices);

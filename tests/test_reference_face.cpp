@@ -62,13 +62,7 @@ TEST(ReferenceFace, ReusedFaceGivesTheSearchedManifold) {
   const StoneShapeSettings shape;
   testing::SceneBuilder sb;
   const int stones = 6;
-  for (int i = 0; i < stones; ++i) {
-    Shape s;
-    s.kind = ShapeKind::polygon;
-    s.radius_m = 5e-4;
-    s.vertices = random_stone(rng, 0.03 + 0.02 * u(rng), shape).ring;
-    sb.add({s});
-  }
+  for (int i = 0; i < stones; ++i) sb.polygon(random_stone(rng, 0.03 + 0.02 * u(rng), shape).ring);
   const Scene& scene = sb.finalize();
   BodyStateArray state = sb.state();
   std::vector<Vec2> vertices(scene.total_polygon_vertices), normals(scene.total_polygon_vertices);

@@ -45,6 +45,14 @@ struct SceneBuilder {
     s.radius_m = r;
     return add({s}, velocity, omega);
   }
+  // A polygon of the given counter-clockwise ring, rounded by rounding_m (the ballast's 0.5 mm by default).
+  std::size_t polygon(std::vector<Vec2> ring, double rounding_m = 5e-4) {
+    Shape s;
+    s.kind = ShapeKind::polygon;
+    s.radius_m = rounding_m;
+    s.vertices = std::move(ring);
+    return add({s});
+  }
   std::size_t fixed_segment(Vec2 a, Vec2 b, double thickness) {
     Shape s;
     s.kind = ShapeKind::segment;

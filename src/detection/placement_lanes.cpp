@@ -4,26 +4,13 @@
 #include <cassert>
 #include <stdexcept>
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define DEM2D_PLACEMENT_LANES 1
-#include <immintrin.h>
-#else
-#define DEM2D_PLACEMENT_LANES 0
-#endif
+#include "detection/avx2_lanes.hpp"
 
 namespace dem2d {
 
-#if DEM2D_PLACEMENT_LANES
+#if DEM2D_AVX2_LANES
 
 namespace {
-
-#define DEM2D_AVX2 __attribute__((target("avx2"), always_inline))
-
-// Lanes first .. first + 3 below count, as a mask.
-DEM2D_AVX2 inline __m256i lanes_below(int count, int first) {
-  const __m256i index = _mm256_setr_epi64x(first, first + 1, first + 2, first + 3);
-  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(count), index);
-}
 
 // Four (x, y) pairs from p (those of the first `pairs`, 0 past them), rotated by (c, s) and, with Shift,
 // shifted by (ox, oy) (without: no addition, which would turn a -0 into +0), into out as pairs and into
@@ -32,7 +19,7 @@ template <bool Shift>
 DEM2D_AVX2 inline void place_four(const Vec2* p, int pairs, __m256d c, __m256d s, __m256d ox, __m256d oy,
                                   Vec2* out, double* run_x, double* run_y) {
   const double* in = &p->x;
-  const __m256i lo = lanes_below(2 * pairs, 0), hi = lanes_below(2 * pairs, 4);
+  const __m256i lo = lane_mask_below(2 * pairs, 0), hi = lane_mask_below(2 * pairs, 4);
   const __m256d a = _mm256_maskload_pd(in, lo), b = _mm256_maskload_pd(in + 4, hi);
   const __m256d x = _mm256_unpacklo_pd(a, b), y = _mm256_unpackhi_pd(a, b);  // lanes 0, 2, 1, 3
   // ox + (c x - s y), oy + (s x + c y): rotate()'s operations, in its order.
@@ -45,17 +32,14 @@ DEM2D_AVX2 inline void place_four(const Vec2* p, int pairs, __m256d c, __m256d s
   double* o = &out->x;
   _mm256_maskstore_pd(o, lo, _mm256_unpacklo_pd(wx, wy));
   _mm256_maskstore_pd(o + 4, hi, _mm256_unpackhi_pd(wx, wy));
-  const __m256i in_run = lanes_below(pairs, 0);
+  const __m256i in_run = lane_mask_below(pairs, 0);
   _mm256_maskstore_pd(run_x, in_run, _mm256_permute4x64_pd(wx, 0xD8));
   _mm256_maskstore_pd(run_y, in_run, _mm256_permute4x64_pd(wy, 0xD8));
 }
 
 }  // namespace
 
-bool placement_lanes_supported() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-}
+bool placement_lanes_supported() { return avx2_supported(); }
 
 __attribute__((target("avx2"))) void place_polygon_lanes(const Vec2* body_vertices, const Vec2* body_normals,
                                                          int count, Vec2 x, double cos_t, double sin_t,

@@ -4,25 +4,17 @@
 #include <cassert>
 #include <stdexcept>
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define DEM2D_AXIS_LANES 1
-#include <immintrin.h>
-#else
-#define DEM2D_AXIS_LANES 0
-#endif
+#include "detection/avx2_lanes.hpp"
 
 namespace dem2d {
 
-#if DEM2D_AXIS_LANES
+#if DEM2D_AVX2_LANES
 
 namespace {
 
-#define DEM2D_AVX2 __attribute__((target("avx2"), always_inline))
-
 // Lanes first .. first + 3 below count, as a mask.
 DEM2D_AVX2 inline __m256d lanes_below(int count, int first) {
-  const __m256i index = _mm256_setr_epi64x(first, first + 1, first + 2, first + 3);
-  return _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(count), index));
+  return _mm256_castsi256_pd(lane_mask_below(count, first));
 }
 
 DEM2D_AVX2 inline __m256d load_lanes(const double* p, __m256d mask) {
@@ -202,10 +194,7 @@ __attribute__((target("avx2"))) AxisSeparation scan(const ConvexCore& a, const C
 
 }  // namespace
 
-bool axis_lanes_supported() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-}
+bool axis_lanes_supported() { return avx2_supported(); }
 
 AxisSeparation max_separation_lanes(const ConvexCore& a, const ConvexCore& b, double stop_above_m,
                                     double* others_max_m) {
