@@ -117,6 +117,7 @@ TEST(ReferenceFace, ReusedFaceGivesTheSearchedManifold) {
       again.reuse = face_reusable(memory, ia, ib, pose_now());
       again.b_face = memory.b_face != 0;
       again.edge = memory.edge;
+      again.apart = memory.apart != 0;
       const bool reused_touch = convex_manifold(a, b, reused_out, &reused_share, reach_m, &again);
       ASSERT_EQ(searched_touch, reused_touch) << "trial " << trial << " step " << step;
       if (!again.reuse) continue;
