@@ -569,12 +569,16 @@ struct ArkodeStepper::Impl {
   // The groups (their heads, into ride_heads) with a slot in contact, sliding and on a positive normal
   // branch under the branch bytes a or b (b may be null), with a normal dashpot (without one the cap's
   // rate has no dv_n/dt part); returns whether there is one. A whole scan of the slots: a byte each.
+  // Whether slot j, under branch byte `byte`, rides the cap with a dv_n/dt part: in contact, sliding, on a
+  // positive normal branch, with a normal dashpot.
+  bool rides_damped_cap(std::size_t j, std::uint8_t byte) const {
+    constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
+    return (byte & kRides) == kRides && list.slots[j].normal_damping_n_s_m > 0.0;
+  }
   bool collect_slide_heads(const std::uint8_t* a, const std::uint8_t* b) {
     ride_heads.clear();
-    constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
     for (std::size_t j = 0; j < k; ++j) {
-      const bool rides = (a[j] & kRides) == kRides || (b && (b[j] & kRides) == kRides);
-      if (!rides || !(list.slots[j].normal_damping_n_s_m > 0.0)) continue;
+      if (!rides_damped_cap(j, a[j]) && !(b && rides_damped_cap(j, b[j]))) continue;
       const std::uint32_t head = static_cast<std::uint32_t>(j - list.slots[j].key.slot);
       if (ride_heads.empty() || ride_heads.back() != head) ride_heads.push_back(head);
     }
@@ -616,10 +620,9 @@ struct ArkodeStepper::Impl {
   const double* event_separation_accelerations(double time, const double* Y) {
     if (choice.events != EventMode::all) return nullptr;
     bool any = false;
-    constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
     for (const std::uint32_t head : event_heads)
       for (std::size_t j = head; j < head + list.slots[head].slot_count; ++j)
-        any = any || ((branch[j] & kRides) == kRides && list.slots[j].normal_damping_n_s_m > 0.0);
+        any = any || rides_damped_cap(j, branch[j]);
     if (!any) return nullptr;
     separation_accelerations_at(time, Y, accelerations_under_branch(time, Y), event_heads);
     return separation_acceleration.data();
@@ -1043,8 +1046,8 @@ struct ArkodeStepper::Impl {
       if (!retake_to_events || !(found.t_s - t_prev > 1e-9 * (t - t_prev))) {
         interpolate(found.t_s);
         if (retake_to_events) {  // kept: the dense output's first 1e-9 of the step, not the step
-          kept_step_power = std::pow(found.t_s - t_prev, table_order + 1);
-          kept_h = found.t_s - t_prev;
+          kept_step = {};
+          kept_step.add(found.t_s - t_prev, table_order);
         }
         t = found.t_s;
         break;
@@ -1234,30 +1237,34 @@ struct ArkodeStepper::Impl {
   // crossed switch has not crossed yet in that more accurate state, the next step finds it again just
   // after and retakes again, closer.
   bool retake_to_events = false;
-  // ArkodeCounters::step_power_sum and step_length_sum: h^(q+1) and h of the step being taken, or of its
-  // retake, added once the step is kept.
+  // ArkodeCounters::step_power_sum and step_length_sum: the step being taken, or its retake (h and
+  // h^(q+1) summed over its ERK steps), added to them once the step is kept.
+  struct KeptStep {
+    double length_s = 0.0, power = 0.0;
+    void add(double h, int q) {
+      length_s += h;
+      power += std::pow(h, q + 1);
+    }
+  };
   int table_order = 0;
-  double kept_step_power = 0.0, kept_h = 0.0;
+  KeptStep kept_step;
   double last_step_length() const {
     sunrealtype h = 0.0;
     return ERKStepGetLastStep(mem, &h) == ARK_SUCCESS ? std::abs(h) : 0.0;
   }
-  double last_step_power() const { return std::pow(last_step_length(), table_order + 1); }
   void retake_to(double t_event) {
     std::copy(y_prev.begin(), y_prev.end(), y_data.begin());
     t = t_prev;
     reset(t_prev, "ERKStepReset (retaking a step to an event)");
     check(ERKStepSetStopTime(mem, t_event), "ERKStepSetStopTime (retaking a step to an event)");
     const double tol = 16.0 * std::numeric_limits<double>::epsilon() * (std::abs(t_event) + choice.dt_s);
-    kept_step_power = 0.0;  // the step cut here is discarded; its retake is kept
-    kept_h = 0.0;
+    kept_step = {};  // the step cut here is discarded; its retake is kept
     while (t < t_event - tol) {
       double tret = t;
       const int flag = ERKStepEvolve(mem, t_event, y, &tret, ARK_ONE_STEP);
       settle_arkode_vectors();
       check(flag, "ERKStepEvolve (retaking a step to an event)");
-      kept_step_power += last_step_power();
-      kept_h += last_step_length();
+      kept_step.add(last_step_length(), table_order);
       t = tret;
     }
     t = t_event;
@@ -1298,8 +1305,8 @@ struct ArkodeStepper::Impl {
     const int flag = ERKStepEvolve(mem, t_end, y, &tret, ARK_ONE_STEP);
     settle_arkode_vectors();  // the adapter may read and write y's data from here on (arkode_vector_ops.hpp)
     check(flag, "ERKStepEvolve");
-    kept_step_power = last_step_power();
-    kept_h = last_step_length();
+    kept_step = {};
+    kept_step.add(last_step_length(), table_order);
     t = tret;
     const double end_tol = 1e3 * std::numeric_limits<double>::epsilon() * (std::abs(t_end) + choice.dt_s);
     if (t >= t_end - end_tol && !whole_steps()) t = t_end;
@@ -1307,8 +1314,8 @@ struct ArkodeStepper::Impl {
     if (constant_dense_output && choice.events != EventMode::none)
       copy_state(y_data.data(), size(), y_step_end);
     after_accepted_step();  // an event may cut the step short
-    own.step_power_sum += kept_step_power;
-    own.step_length_sum += kept_h;
+    own.step_power_sum += kept_step.power;
+    own.step_length_sum += kept_step.length_s;
     return t >= t_end - end_tol;
   }
 

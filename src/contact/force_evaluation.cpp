@@ -643,6 +643,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
     const ContactPoint* contact_points;
     SlotImage image;  // B's periodic image (pairs), zero without one
     bool manifold = false;
+    Vec2 xb_image;  // a manifold pair's B centroid at its image
     if (ctx.circle_radius && count == 1) {
       // Circles only: centres and radii from compact arrays.
       const Vec2 xa = ctx.circle_centre[head.primitive_a];
@@ -687,6 +688,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
         }
       }
       manifold = !wall && count == 2 && is_convex_kind(pa->kind) && is_convex_kind(pb->kind);
+      if (manifold) xb_image = bs ? state.x(b) + image.shift_m : state.x(b);
       // A manifold pair certainly out of reach is apart without its manifold, unless a slot still owes the
       // second half of a trapezoid (or is frozen in contact): the bounding circles about the two centroids
       // apart, the cores separated along the line of centroids, or (collide_convex) along an edge normal,
@@ -702,7 +704,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
       if (skippable) {
         const double reach = scene.primitives[head.primitive_a].bounding_radius_m +
                              scene.primitives[head.primitive_b].bounding_radius_m;
-        const Vec2 gap = (bs ? state.x(b) + image.shift_m : state.x(b)) - state.x(a);
+        const Vec2 gap = xb_image - state.x(a);
         if (dot(gap, gap) > reach * reach * (1.0 + 1e-9) || cores_apart_along(*pa, *pb, gap)) {
           write_apart_decided<Increment, Rolling>(ctx, k, acc);
           write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
@@ -720,8 +722,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
       } else {
         if (manifold) {  // its two points into pair_points, not the scratch vector
           if (!remembered_manifold(
-                  ctx, k, head, *pa, *pb, state.x(a), bs ? state.x(b) + image.shift_m : state.x(b),
-                  pair_points, &share,
+                  ctx, k, head, *pa, *pb, state.x(a), xb_image, pair_points, &share,
                   skippable ? pa->radius_m + pb->radius_m : std::numeric_limits<double>::infinity())) {
             write_apart_decided<Increment, Rolling>(ctx, k, acc);
             write_apart_decided<Increment, Rolling>(ctx, k + 1, acc);
@@ -767,7 +768,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
                                                    prev_rolling[0], image, acc, &group, 0),
           apply_slot<Increment, Rolling, Boundary>(ctx, k + 1, head, contact_points[1], coeff, prev[1],
                                                    prev_rolling[1], image, acc, &group, 1)};
-      const PairFrame pair{a, b, state.x(a), bs ? state.x(b) + image.shift_m : state.x(b), image};
+      const PairFrame pair{a, b, state.x(a), xb_image, image};
       apply_share_force<Increment, Boundary>(ctx, pair, contact_points, outcome, share, coeff, group, acc);
       commit_group(ctx, k, a, b, group);
     } else {

@@ -40,6 +40,24 @@ DEM2D_AVX2 inline unsigned bits_above(__m256d v, __m256d w) {
   return static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(v, w, _CMP_GT_OQ)));
 }
 
+// The lanes of edges 0-3 (in[0]) and 4-7 (in[1]) whose bits are set, as masks.
+DEM2D_AVX2 inline void lanes_of_bits(unsigned bits, __m256d in[2]) {
+  const __m256i set = _mm256_set1_epi64x(bits);
+  in[0] = _mm256_castsi256_pd(
+      _mm256_cmpgt_epi64(_mm256_and_si256(set, _mm256_setr_epi64x(1, 2, 4, 8)), _mm256_setzero_si256()));
+  in[1] = _mm256_castsi256_pd(
+      _mm256_cmpgt_epi64(_mm256_and_si256(set, _mm256_setr_epi64x(16, 32, 64, 128)), _mm256_setzero_si256()));
+}
+
+// The separations in the lanes of `bits`, -infinity in the others.
+DEM2D_AVX2 inline void only_lanes(const __m256d sep[2], unsigned bits, __m256d out[2]) {
+  const __m256d lowest = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  __m256d in[2];
+  lanes_of_bits(bits, in);
+  out[0] = _mm256_blendv_pd(lowest, sep[0], in[0]);
+  out[1] = _mm256_blendv_pd(lowest, sep[1], in[1]);
+}
+
 // The choice of the scalar scan among the edges in `choosable` (bits): an edge above stop ends it (the
 // first, with its separation); otherwise the first largest separation above -infinity. Returns false when
 // no edge was chosen.
@@ -64,16 +82,12 @@ DEM2D_AVX2 inline Choice choose(const __m256d sep[2], unsigned choosable, double
   const __m256d lowest = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
   const unsigned finite = (bits_above(sep[0], lowest) | bits_above(sep[1], lowest) << 4) & choosable;
   if (finite == 0) return c;
-  const __m256d in0 = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
-      _mm256_and_si256(_mm256_set1_epi64x(finite), _mm256_setr_epi64x(1, 2, 4, 8)), _mm256_setzero_si256()));
-  const __m256d in1 = _mm256_castsi256_pd(
-      _mm256_cmpgt_epi64(_mm256_and_si256(_mm256_set1_epi64x(finite), _mm256_setr_epi64x(16, 32, 64, 128)),
-                         _mm256_setzero_si256()));
-  const __m256d s0 = _mm256_blendv_pd(lowest, sep[0], in0), s1 = _mm256_blendv_pd(lowest, sep[1], in1);
-  const __m256d best = max_all(_mm256_max_pd(s0, s1));
+  __m256d only[2];
+  only_lanes(sep, finite, only);
+  const __m256d best = max_all(_mm256_max_pd(only[0], only[1]));
   const unsigned equal =
-      (static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(s0, best, _CMP_EQ_OQ))) |
-       static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(s1, best, _CMP_EQ_OQ))) << 4) &
+      (static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(only[0], best, _CMP_EQ_OQ))) |
+       static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(only[1], best, _CMP_EQ_OQ))) << 4) &
       finite;
   c.found = true;
   c.edge = __builtin_ctz(equal);
@@ -109,14 +123,9 @@ DEM2D_AVX2 inline int deepest(const ConvexCore& b, double nx, double ny, double*
 
 // The largest of the separations in the lanes of `bits` (-infinity for none).
 DEM2D_AVX2 inline double max_of(const __m256d sep[2], unsigned bits) {
-  const __m256d lowest = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
-  const __m256d in0 = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
-      _mm256_and_si256(_mm256_set1_epi64x(bits), _mm256_setr_epi64x(1, 2, 4, 8)), _mm256_setzero_si256()));
-  const __m256d in1 = _mm256_castsi256_pd(
-      _mm256_cmpgt_epi64(_mm256_and_si256(_mm256_set1_epi64x(bits), _mm256_setr_epi64x(16, 32, 64, 128)),
-                         _mm256_setzero_si256()));
-  return _mm256_cvtsd_f64(
-      max_all(_mm256_max_pd(_mm256_blendv_pd(lowest, sep[0], in0), _mm256_blendv_pd(lowest, sep[1], in1))));
+  __m256d only[2];
+  only_lanes(sep, bits, only);
+  return _mm256_cvtsd_f64(max_all(_mm256_max_pd(only[0], only[1])));
 }
 
 // low[g] = min over B's NB vertices b_j of b_j . n_i for A's edges i in group g (both groups when two).
@@ -231,7 +240,7 @@ __attribute__((target("avx2"))) void run_extents_lanes(const double* a_xy, int a
 
 bool axis_lanes_supported() { return false; }
 
-AxisSeparation max_separation_lanes(const ConvexCore&, const ConvexCore&, double) {
+AxisSeparation max_separation_lanes(const ConvexCore&, const ConvexCore&, double, double*) {
   throw std::logic_error("max_separation_lanes: not built for this compiler (axis_lanes_supported)");
 }
 
