@@ -16,6 +16,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <cstring>
 
 #include "contact/contact_law.hpp"
 
@@ -32,8 +34,26 @@ inline bool carried_force(const ContactHistory& h) {
   return h.dashpot.normal_force_n != 0.0 || h.dashpot.shear_force_n != 0.0 || h.shear.spring_force_n != 0.0;
 }
 
+// The same tests read from the fields' bits, for the polygon pairs' pass, which makes them several times per
+// pair: a double is != 0 exactly when its bits but the sign are not all 0 (-0 == 0, a NaN != 0), so OR-ing
+// the fields' bits and dropping the sign answers for all of them with no compare and branch per field.
+inline std::uint64_t history_bits(double value) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  return bits;
+}
+inline bool carried_force_bits(const ContactHistory& h) {
+  return ((history_bits(h.dashpot.normal_force_n) | history_bits(h.dashpot.shear_force_n) |
+           history_bits(h.shear.spring_force_n))
+          << 1) != 0;
+}
+
 // Whether a slot holds any history at all (the hand-over of polygon pairs, force_evaluation.cpp).
-inline bool has_history(const ContactHistory& h) { return h.shear.displacement_m != 0.0 || carried_force(h); }
+inline bool has_history(const ContactHistory& h) {
+  return ((history_bits(h.shear.displacement_m) | history_bits(h.dashpot.normal_force_n) |
+           history_bits(h.dashpot.shear_force_n) | history_bits(h.shear.spring_force_n))
+          << 1) != 0;
+}
 
 inline LawHistory<double> law_history(const ContactHistory& h) {
   return {h.dashpot.normal_force_n, h.dashpot.shear_force_n, h.shear.spring_force_n, h.shear.displacement_m};

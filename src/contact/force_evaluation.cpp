@@ -56,35 +56,69 @@ struct PointKinematics {
   Vec2 tangent, arm_a, arm_b;
   LawKinematics<double> law;
 };
-inline PointKinematics point_kinematics(const StateView& state, const double* dashpot_velocity,
-                                        const ContactPoint& cp, std::uint32_t a, std::uint32_t b, bool wall,
-                                        bool boundary, Vec2 b_shift_m, Vec2 boundary_rate_m_s) {
+// What the kinematics read of the two bodies: centroids (B's at its image), velocities and, with
+// dashpot velocities, those. A manifold pair reads them once for both its points.
+struct PairMotion {
+  Vec2 xa, va, xb, vb;
+  double omega_a = 0.0, omega_b = 0.0;
+  const double* dva = nullptr;  // null: no dashpot velocities
+  const double* dvb = nullptr;
+};
+inline PairMotion pair_motion(const StateView& state, const double* dashpot_velocity, std::uint32_t a,
+                              std::uint32_t b, bool wall, bool boundary, Vec2 b_shift_m) {
+  PairMotion m;
+  m.xa = state.x(a);
+  m.va = state.v(a);
+  m.omega_a = state.omega(a);
+  m.dva = dashpot_velocity ? dashpot_velocity + 3 * a : nullptr;
+  if (!wall) {
+    m.xb = boundary ? state.x(b) + b_shift_m : state.x(b);
+    m.vb = state.v(b);
+    m.omega_b = state.omega(b);
+    m.dvb = dashpot_velocity ? dashpot_velocity + 3 * b : nullptr;
+  }
+  return m;
+}
+template <bool Wall, bool Boundary>
+__attribute__((always_inline)) inline PointKinematics kinematics_at(const PairMotion& m,
+                                                                    const ContactPoint& cp,
+                                                                    Vec2 boundary_rate_m_s) {
   PointKinematics k;
   const Vec2 n_ab = cp.normal;
   k.tangent = perp(n_ab);
-  k.arm_a = cp.point - state.x(a);
-  const Vec2 va = state.v(a) + cross(state.omega(a), k.arm_a);
+  k.arm_a = cp.point - m.xa;
+  const Vec2 va = m.va + cross(m.omega_a, k.arm_a);
   k.arm_b = Vec2{0.0, 0.0};
   Vec2 vb{0.0, 0.0};
-  if (!wall) {
-    k.arm_b = cp.point - (boundary ? state.x(b) + b_shift_m : state.x(b));
-    vb = state.v(b) + cross(state.omega(b), k.arm_b);
+  if (!Wall) {
+    k.arm_b = cp.point - m.xb;
+    vb = m.vb + cross(m.omega_b, k.arm_b);
   }
-  if (boundary) vb += boundary_rate_m_s;
+  if (Boundary) vb += boundary_rate_m_s;
   const Vec2 v_rel = vb - va;
   const double v_n = dot(v_rel, n_ab);  // separation rate; overlap rate is -v_n
   const double v_t = dot(v_rel, k.tangent);
   double v_n_dashpot = v_n, v_t_dashpot = v_t;
-  if (dashpot_velocity) {
-    const double* dv = dashpot_velocity;
-    Vec2 v_rel_d = -(Vec2{dv[3 * a], dv[3 * a + 1]} + cross(dv[3 * a + 2], k.arm_a));
-    if (!wall) v_rel_d += Vec2{dv[3 * b], dv[3 * b + 1]} + cross(dv[3 * b + 2], k.arm_b);
-    if (boundary) v_rel_d += boundary_rate_m_s;
+  if (m.dva) {
+    const double* dv = m.dva;
+    Vec2 v_rel_d = -(Vec2{dv[0], dv[1]} + cross(dv[2], k.arm_a));
+    if (!Wall) v_rel_d += Vec2{m.dvb[0], m.dvb[1]} + cross(m.dvb[2], k.arm_b);
+    if (Boundary) v_rel_d += boundary_rate_m_s;
     v_n_dashpot = dot(v_rel_d, n_ab);
     v_t_dashpot = dot(v_rel_d, k.tangent);
   }
   k.law = {cp.overlap_m, v_n, v_t, v_n_dashpot, v_t_dashpot};
   return k;
+}
+inline PointKinematics point_kinematics(const StateView& state, const double* dashpot_velocity,
+                                        const ContactPoint& cp, std::uint32_t a, std::uint32_t b, bool wall,
+                                        bool boundary, Vec2 b_shift_m, Vec2 boundary_rate_m_s) {
+  const PairMotion m = pair_motion(state, dashpot_velocity, a, b, wall, boundary, b_shift_m);
+  if (wall)
+    return boundary ? kinematics_at<true, true>(m, cp, boundary_rate_m_s)
+                    : kinematics_at<true, false>(m, cp, boundary_rate_m_s);
+  return boundary ? kinematics_at<false, true>(m, cp, boundary_rate_m_s)
+                  : kinematics_at<false, false>(m, cp, boundary_rate_m_s);
 }
 
 // Circle A vs circle B: the arithmetic of capsule_capsule() for two point cores (narrow_phase.cpp),
@@ -540,6 +574,99 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
   }
 }
 
+// The law at one point of a manifold pair in the central-difference step's common case (lean_manifold_pair):
+// what apply_slot() computes there, the same expressions in the same order, so the same bits, with what
+// both points share read once by the caller (the bodies' motion, the characteristic radius, whether the
+// slot's committed history still owes a force) and no output written twice.
+template <bool Boundary>
+__attribute__((always_inline)) inline SlotOutcome lean_point(
+    const PassContext& ctx, std::size_t slot, const ContactPoint& cp,
+    const LawCoefficients<double>& coeff_unit, const ContactHistory& prev, bool had_force,
+    const PairMotion& motion, const SlotImage& image, double r_char_m, std::uint32_t a, GroupForces& group,
+    int index, Accumulator& acc) {
+  const double dt = ctx.request->dt_s;
+  if (!(cp.overlap_m != kNoContact && (cp.overlap_m > 0.0 || had_force))) {
+    write_apart<true, false>(ctx, slot);
+    return {};
+  }
+  const Vec2 boundary_rate = Boundary ? image.rate_m_s : Vec2{};
+  const PointKinematics pk = kinematics_at<false, Boundary>(motion, cp, boundary_rate);
+  const LawHistory<double> before = law_history(prev);
+  if (!(cp.overlap_m > 0.0)) {
+    write_apart<true, false>(ctx, slot);
+    const EndedWork<double> ended = contact_law_ended(pk.law, before, dt);
+    acc.damping_increment_j -= ended.damping_work_j;
+    acc.slip_increment_j -= ended.slip_work_j;
+    return {};
+  }
+  const LawCoefficients<double> coeff = weighted(coeff_unit, cp.stiffness_weight);
+  LawCoefficients<double> push = coeff;
+  push.kn *= cp.spring_force_scale;
+  LawOutcome<double> law = contact_law_increment(push, pk.law, before, dt);
+  if (cp.spring_force_scale != 1.0) law.normal_energy_j = normal_spring_energy(coeff.kn, cp.overlap_m);
+  const Vec2 force_on_b = law.normal_n * cp.normal + law.shear.total_n * pk.tangent;
+  if (Boundary) add_pair_sums(acc.boundary, image, force_on_b, motion.xb - motion.xa);
+  group.force[index] = slot_force_of(false, pk.arm_a, pk.arm_b, force_on_b);
+  group.active[index] = true;
+  if (ctx.normal_force) ctx.normal_force[slot] = law.normal_n;
+  if (ctx.shear_force) {
+    ctx.shear_force[slot] = law.shear.total_n;
+    ctx.phase[slot] = law.shear.sliding ? ContactPhase::sliding : ContactPhase::sticking;
+  }
+  ++acc.active_contacts;
+  const double ratio = cp.overlap_m / r_char_m;
+  if (ratio > acc.max_overlap_ratio) {
+    acc.max_overlap_ratio = ratio;
+    acc.max_overlap_body = a;
+  }
+  acc.spring_energy_j += law.normal_energy_j;
+  if (coeff.has_spring && coeff.tangential) acc.spring_energy_j += law.shear_energy_j;
+  acc.damping_increment_j -= law.damping_work_j;
+  acc.slip_increment_j -= law.slip_work_j;
+  ContactHistory& h = ctx.result->new_history[slot];
+  h.shear.displacement_m = law.shear_m;
+  h.shear.spring_force_n = law.shear.spring_n;
+  h.dashpot.normal_force_n = law.normal_damping_n;
+  h.dashpot.shear_force_n = law.shear.damping_n;
+  return {true, law.shear_m};
+}
+
+// A manifold pair in the central-difference step's common case: increment form, no rolling part, no
+// contact records. The hand-over, both points' law, the sharing force and
+// the sums into the bodies, as the general branch of evaluate_slots_as() does them.
+template <bool Boundary>
+__attribute__((always_inline)) inline void lean_manifold_pair(const PassContext& ctx, std::size_t k,
+                                                              const ContactSlot& head, const ContactPoint* cp,
+                                                              const ManifoldShare& share,
+                                                              const LawCoefficients<double>& coeff,
+                                                              const SlotImage& image, Vec2 xb_image,
+                                                              Accumulator& acc) {
+  const ForceRequest& request = *ctx.request;
+  const StateView& state = *ctx.state;
+  const std::uint32_t a = head.key.body_a, b = head.key.body_b;
+  ContactHistory prev[2];
+  if (request.history) {
+    prev[0] = request.history[k];
+    prev[1] = request.history[k + 1];
+    RollingHistory no_rolling[2];
+    hand_over_manifold(cp, prev, no_rolling);
+  }
+  const PairMotion motion =
+      pair_motion(state, request.dashpot_velocity, a, b, false, Boundary, image.shift_m);
+  const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
+  const double r_char_m = std::min(primitives[head.primitive_a].characteristic_radius_m,
+                                   primitives[head.primitive_b].characteristic_radius_m);
+  GroupForces group;
+  const SlotOutcome outcome[2] = {
+      lean_point<Boundary>(ctx, k, cp[0], coeff, prev[0], carried_force_bits(prev[0]), motion, image,
+                           r_char_m, a, group, 0, acc),
+      lean_point<Boundary>(ctx, k + 1, cp[1], coeff, prev[1], carried_force_bits(prev[1]), motion, image,
+                           r_char_m, a, group, 1, acc)};
+  const PairFrame pair{a, b, motion.xa, xb_image, image};
+  apply_share_force<true, Boundary>(ctx, pair, cp, outcome, share, coeff, group, acc);
+  commit_group(ctx, k, a, b, group);
+}
+
 // collide_convex() with two placed polygons' manifold called here, without the dispatch (the same call).
 // face (optional): the pair's reference face to reuse (reference_face.hpp), polygons only.
 inline bool manifold_of(const PlacedShape& a, const PlacedShape& b, ContactPoint* out, ManifoldShare* share,
@@ -631,6 +758,8 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
   ContactPoint pair_points[2];
   ManifoldShare share;
   PlacedShape local_a, local_b;
+  // Manifold pairs take lean_manifold_pair() in the central-difference step's common case.
+  const bool lean = !request.record_contacts;
 
   std::size_t k = begin;
   while (k < end) {
@@ -750,7 +879,9 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
       coeff.cs = head.shear_damping_n_s_m;
     }
     const RollingHistory* const rolling_history = Rolling ? request.rolling_history : nullptr;
-    if (manifold) {
+    if (Increment && !Rolling && manifold && lean) {
+      lean_manifold_pair<Boundary>(ctx, k, head, contact_points, share, coeff, image, xb_image, acc);
+    } else if (manifold) {
       ContactHistory prev[2];
       RollingHistory prev_rolling[2];
       if (rolling_history) {
