@@ -574,7 +574,7 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
   }
 }
 
-// The law at one point of a manifold pair in the central-difference step's common case (lean_manifold_pair):
+// The law at one point of a manifold pair in the central-difference step's common case (lean_points):
 // what apply_slot() computes there, the same expressions in the same order, so the same bits, with what
 // both points share read once by the caller (the bodies' motion, the characteristic radius, whether the
 // slot's committed history still owes a force) and no output written twice.
@@ -631,40 +631,26 @@ __attribute__((always_inline)) inline SlotOutcome lean_point(
   return {true, law.shear_m};
 }
 
-// A manifold pair in the central-difference step's common case: increment form, no rolling part, no
-// contact records. The hand-over, both points' law, the sharing force and
-// the sums into the bodies, as the general branch of evaluate_slots_as() does them.
+// Both points of a manifold pair in the central-difference step's common case (increment form, no rolling
+// part, no contact records): apply_slot() at each, after the hand-over, with the bodies' motion and the
+// characteristic radius read once.
 template <bool Boundary>
-__attribute__((always_inline)) inline void lean_manifold_pair(const PassContext& ctx, std::size_t k,
-                                                              const ContactSlot& head, const ContactPoint* cp,
-                                                              const ManifoldShare& share,
-                                                              const LawCoefficients<double>& coeff,
-                                                              const SlotImage& image, Vec2 xb_image,
-                                                              Accumulator& acc) {
-  const ForceRequest& request = *ctx.request;
-  const StateView& state = *ctx.state;
+__attribute__((always_inline)) inline void lean_points(const PassContext& ctx, std::size_t k,
+                                                       const ContactSlot& head, const ContactPoint* cp,
+                                                       const LawCoefficients<double>& coeff,
+                                                       const ContactHistory* prev, const SlotImage& image,
+                                                       GroupForces& group, SlotOutcome* outcome,
+                                                       Accumulator& acc) {
   const std::uint32_t a = head.key.body_a, b = head.key.body_b;
-  ContactHistory prev[2];
-  if (request.history) {
-    prev[0] = request.history[k];
-    prev[1] = request.history[k + 1];
-    RollingHistory no_rolling[2];
-    hand_over_manifold(cp, prev, no_rolling);
-  }
   const PairMotion motion =
-      pair_motion(state, request.dashpot_velocity, a, b, false, Boundary, image.shift_m);
+      pair_motion(*ctx.state, ctx.request->dashpot_velocity, a, b, false, Boundary, image.shift_m);
   const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
   const double r_char_m = std::min(primitives[head.primitive_a].characteristic_radius_m,
                                    primitives[head.primitive_b].characteristic_radius_m);
-  GroupForces group;
-  const SlotOutcome outcome[2] = {
-      lean_point<Boundary>(ctx, k, cp[0], coeff, prev[0], carried_force_bits(prev[0]), motion, image,
-                           r_char_m, a, group, 0, acc),
-      lean_point<Boundary>(ctx, k + 1, cp[1], coeff, prev[1], carried_force_bits(prev[1]), motion, image,
-                           r_char_m, a, group, 1, acc)};
-  const PairFrame pair{a, b, motion.xa, xb_image, image};
-  apply_share_force<true, Boundary>(ctx, pair, cp, outcome, share, coeff, group, acc);
-  commit_group(ctx, k, a, b, group);
+  outcome[0] = lean_point<Boundary>(ctx, k, cp[0], coeff, prev[0], carried_force_bits(prev[0]), motion, image,
+                                    r_char_m, a, group, 0, acc);
+  outcome[1] = lean_point<Boundary>(ctx, k + 1, cp[1], coeff, prev[1], carried_force_bits(prev[1]), motion,
+                                    image, r_char_m, a, group, 1, acc);
 }
 
 // collide_convex() with two placed polygons' manifold called here, without the dispatch (the same call).
@@ -879,9 +865,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
       coeff.cs = head.shear_damping_n_s_m;
     }
     const RollingHistory* const rolling_history = Rolling ? request.rolling_history : nullptr;
-    if (Increment && !Rolling && manifold && lean) {
-      lean_manifold_pair<Boundary>(ctx, k, head, contact_points, share, coeff, image, xb_image, acc);
-    } else if (manifold) {
+    if (manifold) {
       ContactHistory prev[2];
       RollingHistory prev_rolling[2];
       if (rolling_history) {
@@ -894,11 +878,15 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
         if (increment) hand_over_manifold(contact_points, prev, prev_rolling);
       }
       GroupForces group;
-      const SlotOutcome outcome[2] = {
-          apply_slot<Increment, Rolling, Boundary>(ctx, k, head, contact_points[0], coeff, prev[0],
-                                                   prev_rolling[0], image, acc, &group, 0),
-          apply_slot<Increment, Rolling, Boundary>(ctx, k + 1, head, contact_points[1], coeff, prev[1],
-                                                   prev_rolling[1], image, acc, &group, 1)};
+      SlotOutcome outcome[2];
+      if (Increment && !Rolling && lean) {
+        lean_points<Boundary>(ctx, k, head, contact_points, coeff, prev, image, group, outcome, acc);
+      } else {
+        outcome[0] = apply_slot<Increment, Rolling, Boundary>(ctx, k, head, contact_points[0], coeff, prev[0],
+                                                              prev_rolling[0], image, acc, &group, 0);
+        outcome[1] = apply_slot<Increment, Rolling, Boundary>(
+            ctx, k + 1, head, contact_points[1], coeff, prev[1], prev_rolling[1], image, acc, &group, 1);
+      }
       const PairFrame pair{a, b, state.x(a), xb_image, image};
       apply_share_force<Increment, Boundary>(ctx, pair, contact_points, outcome, share, coeff, group, acc);
       commit_group(ctx, k, a, b, group);
