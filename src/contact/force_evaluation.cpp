@@ -878,17 +878,15 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
     }
     const RollingHistory* const rolling_history = Rolling ? request.rolling_history : nullptr;
     if (manifold) {
-      ContactHistory prev[2];
+      const ContactHistory* const history = request.history;
+      ContactHistory prev[2] = {history ? history[k] : ContactHistory{},
+                                history ? history[k + 1] : ContactHistory{}};
       RollingHistory prev_rolling[2];
       if (rolling_history) {
         prev_rolling[0] = rolling_history[k];
         prev_rolling[1] = rolling_history[k + 1];
       }
-      if (request.history) {
-        prev[0] = request.history[k];
-        prev[1] = request.history[k + 1];
-        if (increment) hand_over_manifold(contact_points, prev, prev_rolling);
-      }
+      if (history && increment) hand_over_manifold(contact_points, prev, prev_rolling);
       GroupForces group;
       SlotOutcome outcome[2];
       if (Increment && !Rolling && lean) {
