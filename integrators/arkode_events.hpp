@@ -8,8 +8,11 @@
 // compare. It is found by regula falsi with the Illinois modification (M. Dowell and P. Jarratt 1971,
 // "A modified regula falsi method for computing the root of an equation", BIT 11:168-174; the method of
 // ARKODE's own root finding) on the adapter's g(t), which evaluates the candidates' margins on ARKODE's
-// dense output. Like ARKODE's, it finds a root where g changes sign between the step's ends: a switch that
-// crosses and recrosses within one step is not seen.
+// dense output, safeguarded by bisection: unless the bracket has halved over the last four trials, the
+// next one bisects it (as Brent's method does; R. P. Brent 1973, "Algorithms for Minimization without
+// Derivatives", ch. 4), so the search reaches tol whatever the scale of g on either side of the root.
+// Like ARKODE's, it finds a root where g changes sign between the step's ends: a switch that crosses and
+// recrosses within one step is not seen.
 //
 // The search returns the bracket's upper end, where g <= 0: there the crossed switches' margins are <= 0,
 // so the branch decision (decide_branch) flips exactly those, and it is within tol of the root.
