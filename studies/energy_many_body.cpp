@@ -14,18 +14,24 @@
 // at the table's order q.
 //
 // Scenes (gas_scene.hpp): the 400-disc frictional gas (zeta_n = 0.1) and the 400-disc settling bed, for
-// 0.1 s each at dt = 0.2, 0.1, 0.05 and 0.025 of the critical step (critical_time_step.hpp), under central
-// difference (extrapolated and lagged dashpot) and every ERK table with events off and with contact events.
-// Closure: max over 40 rows of |energy_error|, over the turnover at the end (energy_turnover()). Observed
-// ledger order: least-squares slope of log closure against log dt over the levels whose closure stands
-// at least 10 times above the scene's round-off floor, estimated from the run (round_off_floor()), the
-// slope between the two finest of those levels, and the slope against the effective step of the steps
-// taken (effective_step()). Tables of order >= 6 retake a step to each located event, and the gas has
-// about 1150 events in its 0.1 s, 2.4 per dt at 0.2 of the critical step: most steps end at an event, so
-// the error there is that of shorter steps and falls more slowly than dt^q (Verner 8(5)6's pairwise
-// orders against dt rise from 5.0 to 5.7). Against the effective step that shortfall goes. A level
-// finer than 0.025 of the critical step is at the round-off floor already (measured at 0.0125: 3.1e-14
-// for Verner, 2.9e-14 for Fehlberg 13).
+// 0.1 s each at dt = 0.2, 0.1, 0.05 and 0.025 of the critical step and the levels halfway between them
+// (ratio sqrt 2), under central difference (extrapolated and lagged dashpot) and every ERK table with
+// events off and with contact events. Closure: max over 40 rows of |energy_error|, over the turnover at
+// the end (energy_turnover()).
+// Observed ledger order: the least-squares slope of log closure against log dt over the levels of the
+// asymptotic range whose closure stands at least 10 times above the scene's round-off floor (estimated
+// from the run, round_off_floor()), and the same against the effective step of the steps taken
+// (effective_step()); beside each, the slope over every level above the floor. The asymptotic range is
+// set by the step, before any run: dt <= 0.1 of the critical step, omega dt <= 0.18 for the stiffest
+// pair mode (dt_crit = 2 (sqrt(1 + zeta^2) - zeta) / omega, critical_time_step.hpp), where the local
+// error's next term, a further factor of order omega h, is a fifth of the leading one or less (Hairer,
+// Norsett & Wanner, Solving ODEs I, sec. II.3). At 0.2 of the critical step omega dt = 0.36 and every
+// table's pairwise order from the coarsest level is low (classic-rk4 on the bed: 3.95 against 4.12).
+// Tables of order >= 6 retake a step to each located event, and the gas has about 1150 events in its
+// 0.1 s, 2.4 per dt at 0.2 of the critical step: most steps end at an event, so the error there is that
+// of shorter steps and falls more slowly than dt^q. Against the effective step that shortfall goes. A
+// level finer than 0.025 of the critical step is at the round-off floor already (measured at 0.0125:
+// 3.1e-14 for Verner, 2.9e-14 for Fehlberg 13).
 // The long run: 20,000 steps of the gas at 0.1 of the critical step (2.1 s of flight and collisions),
 // classic-rk4 with and without contact events, central difference. Adaptive Dormand-Prince 5(4) at rtol
 // 1e-6 over 0.1 s with each event mode, against central difference's wall time.
@@ -153,34 +159,43 @@ double effective_step(const Sample& s, int q) {
   return std::pow(s.step_power / s.step_length, 1.0 / static_cast<double>(q));
 }
 
-// The ledger order over the levels whose closure is above threshold: the least-squares slope of log
-// closure against log dt over all of them, the slope between the two finest (the asymptotic end), and
-// the least-squares slope and the finest pair's against the effective step (the order against the steps
-// taken).
+// The ledger order over the levels whose closure is above threshold: least-squares slopes of log
+// closure against log dt and against the effective step (the order against the steps taken), over the
+// levels of the asymptotic range (factor <= kAsymptoticFactor) and over every level.
+constexpr double kAsymptoticFactor = 0.1;
 struct LedgerOrder {
-  double fitted = std::nan(""), finest_pair = std::nan(""), against_steps = std::nan(""),
-         steps_finest_pair = std::nan("");
+  double against_dt = std::nan(""), against_steps = std::nan(""), all_against_dt = std::nan(""),
+         all_against_steps = std::nan("");
 };
-LedgerOrder ledger_order(const std::vector<Sample>& samples, int q, double threshold) {
-  std::vector<double> dt, h_eff, closure;
-  for (const Sample& s : samples) {
+LedgerOrder ledger_order(const std::vector<Sample>& samples, const std::vector<double>& factors, int q,
+                         double threshold) {
+  std::vector<double> dt, h_eff, closure, dt_asym, h_eff_asym, closure_asym;
+  for (std::size_t l = 0; l < samples.size(); ++l) {
+    const Sample& s = samples[l];
     dt.push_back(s.dt_s);
     h_eff.push_back(effective_step(s, q));
     closure.push_back(s.closure);
+    if (factors[l] <= kAsymptoticFactor) {
+      dt_asym.push_back(dt.back());
+      h_eff_asym.push_back(h_eff.back());
+      closure_asym.push_back(closure.back());
+    }
   }
-  return {kit::loglog_slope(dt, closure, threshold), kit::observed_order(dt, closure, threshold, 2),
-          kit::loglog_slope(h_eff, closure, threshold), kit::observed_order(h_eff, closure, threshold, 2)};
+  return {kit::loglog_slope(dt_asym, closure_asym, threshold),
+          kit::loglog_slope(h_eff_asym, closure_asym, threshold), kit::loglog_slope(dt, closure, threshold),
+          kit::loglog_slope(h_eff, closure, threshold)};
 }
 
 // The round-off floor of a scene's closure, estimated from the run: the largest closure of the order-8
-// table FEHLBERG_13_7_8 with contact events over every level but the coarsest, where its truncation error
-// is far below round-off and the closure no longer falls with dt (measured on the 400-disc gas: 1.2e-14,
-// 1.7e-14, 3.2e-14 at 0.1, 0.05, 0.025 of the critical step). NaN if that table did not run (--quick).
+// table FEHLBERG_13_7_8 with contact events over the levels of the asymptotic range, where its truncation
+// error is far below round-off and the closure no longer falls with dt (measured on the 400-disc gas:
+// 1.2e-14, 1.7e-14, 3.2e-14 at 0.1, 0.05, 0.025 of the critical step). NaN if that table did not run
+// (--quick).
 constexpr const char* kFloorTable = "FEHLBERG_13_7_8+events";
-double round_off_floor(const std::vector<Sample>& order8) {
+double round_off_floor(const std::vector<Sample>& order8, const std::vector<double>& factors) {
   double floor = std::nan("");
-  for (std::size_t l = 1; l < order8.size(); ++l)
-    if (std::isfinite(order8[l].closure))
+  for (std::size_t l = 0; l < order8.size(); ++l)
+    if (factors[l] <= kAsymptoticFactor && std::isfinite(order8[l].closure))
       floor = std::isfinite(floor) ? std::max(floor, order8[l].closure) : order8[l].closure;
   return floor;
 }
@@ -196,7 +211,9 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   const int count = quick ? 60 : 400;
   const double t_end = quick ? 0.02 : 0.1;
   const std::vector<double> factors =
-      quick ? std::vector<double>{0.2, 0.1} : std::vector<double>{0.2, 0.1, 0.05, 0.025};
+      quick ? std::vector<double>{0.2, 0.1}
+            : std::vector<double>{0.2,  0.1 * std::sqrt(2.0),   0.1,  0.05 * std::sqrt(2.0),
+                                  0.05, 0.025 * std::sqrt(2.0), 0.025};
   std::vector<kit::IntegratorCase> cases;
   for (const kit::IntegratorCase& c : kit::integrator_cases({EventMode::none, EventMode::contacts}))
     if (!quick || quick_case(c)) cases.push_back(c);
@@ -315,7 +332,7 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
     floor_of[s] = std::nan("");
     for (const Job& job : jobs)
       if (job.scene == s && cases[job.integrator].label == kFloorTable)
-        floor_of[s] = round_off_floor(job.samples);
+        floor_of[s] = round_off_floor(job.samples, factors);
     threshold_of[s] = std::isfinite(floor_of[s]) ? kAboveRoundOff * floor_of[s] : kFixedThreshold;
   }
   for (const Job& job : jobs) {
@@ -335,7 +352,7 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
                << "\n";
       if (factors[l] == 0.1) closure_at[key] = x.closure;
     }
-    order_of[key] = ledger_order(job.samples, ic.formal_order, threshold_of[job.scene]);
+    order_of[key] = ledger_order(job.samples, factors, ic.formal_order, threshold_of[job.scene]);
     const std::string path =
         (out / "series" / ("many_" + std::string(scene_name(job.scene)) + "_" + ic.label + ".csv")).string();
     kit::write_file(path, series.str());
@@ -390,19 +407,13 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   }
 
   // The summary section.
-  const auto order = [&](const std::string& key) {
+  // "asymptotic (all levels)"
+  const auto order = [&](const std::string& key, bool against_steps) {
     const auto it = order_of.find(key);
-    return it == order_of.end() ? std::string("-") : kit::fixed(it->second.fitted, 2);
-  };
-  const auto pair_order = [&](const std::string& key) {
-    const auto it = order_of.find(key);
-    return it == order_of.end() ? std::string("-") : kit::fixed(it->second.finest_pair, 2);
-  };
-  const auto steps_order = [&](const std::string& key) {
-    const auto it = order_of.find(key);
-    return it == order_of.end() ? std::string("-")
-                                : kit::fixed(it->second.against_steps, 2) + " (" +
-                                      kit::fixed(it->second.steps_finest_pair, 2) + ")";
+    if (it == order_of.end()) return std::string("-");
+    const LedgerOrder& o = it->second;
+    return kit::fixed(against_steps ? o.against_steps : o.against_dt, 2) + " (" +
+           kit::fixed(against_steps ? o.all_against_steps : o.all_against_dt, 2) + ")";
   };
   const auto floor_text = [&](GasKind s) {
     return std::isfinite(floor_of[s])
@@ -419,14 +430,13 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
   md << " of the critical step (gas " << kit::sci(dt_crit[GasKind::frictional_gas], 3) << " s, bed "
      << kit::sci(dt_crit[GasKind::settling_bed], 3)
      << " s); closure = max |energy_error| / turnover; '+events': contact events. Order: least-squares "
-        "slope of log closure against log dt over the levels whose closure is at least "
+        "slope of log closure against log dt over the levels of the asymptotic range, dt <= "
+     << kit::fixed(kAsymptoticFactor, 1) << " of the critical step, whose closure is at least "
      << kit::fixed(kAboveRoundOff, 0)
-     << " times the round-off floor, the slope between the two finest of them (finest pair), and the "
-        "least-squares slope against the effective step h_eff = (sum h^(q+1) / sum h)^(1/q) over the steps "
-        "kept (against steps, with the finest pair's in brackets; h_eff is dt without events). Round-off "
-        "floor, estimated from the run as the "
-        "largest closure of "
-     << kFloorTable << " over every level but the coarsest (its truncation error is far below it there): gas "
+     << " times the round-off floor, and against the effective step h_eff = (sum h^(q+1) / sum h)^(1/q) "
+        "over the steps kept (against steps; h_eff is dt without events); in brackets the slope over every "
+        "level above the floor. Round-off floor, estimated from the run as the largest closure of "
+     << kFloorTable << " over the asymptotic range (its truncation error is far below it there): gas "
      << floor_text(GasKind::frictional_gas) << ", bed " << floor_text(GasKind::settling_bed) << ".\n\n";
   md << "Without contact events the closure is bounded by about N_onsets kn (v dt)^2 / 6 / turnover at 0.1 "
         "of the "
@@ -434,14 +444,14 @@ std::string run_energy_many_body(bool quick, const fs::path& out) {
      << kit::sci(bound["gas"]) << ", bed " << kit::sci(bound["bed"]) << "; measured for classic-rk4: gas "
      << closure("gas/classic-rk4") << ", bed " << closure("bed/classic-rk4") << "; central difference: gas "
      << closure("gas/cd-extrapolated") << ", bed " << closure("bed/cd-extrapolated") << ".\n\n";
-  md << "| integrator | q | gas order | gas finest pair | gas order against steps | gas closure at 0.1 "
-        "dt_crit | bed order | bed finest pair | bed order against steps | bed closure at 0.1 dt_crit |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| integrator | q | gas order | gas order against steps | gas closure at 0.1 dt_crit | bed order | "
+        "bed order against steps | bed closure at 0.1 dt_crit |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (const kit::IntegratorCase& ic : cases) {
     md << "| " << ic.label << " | " << ic.formal_order;
     for (const char* s : {"gas/", "bed/"})
-      md << " | " << order(s + ic.label) << " | " << pair_order(s + ic.label) << " | "
-         << steps_order(s + ic.label) << " | " << closure(s + ic.label);
+      md << " | " << order(s + ic.label, false) << " | " << order(s + ic.label, true) << " | "
+         << closure(s + ic.label);
     md << " |\n";
   }
   md << "\nLong run, " << long_steps
