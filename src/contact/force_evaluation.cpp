@@ -320,6 +320,42 @@ struct GroupForces {
   bool active[2] = {false, false};
 };
 
+// What a slot in contact books on every path (apply_slot, lean_point): its recorded forces
+// (ForceRequest::record_normal_force, record_shear_force); the count, largest overlap ratio (r_char_m: the
+// smaller characteristic radius of the two primitives) and stored energy; in the increment form the
+// trapezoid's terms over the step ending here (energy_ledger.hpp) and the history to commit, h.
+inline void record_slot_forces(const PassContext& ctx, std::size_t slot, const LawOutcome<double>& law) {
+  if (ctx.normal_force) ctx.normal_force[slot] = law.normal_n;
+  if (ctx.shear_force) {
+    ctx.shear_force[slot] = law.shear.total_n;
+    ctx.phase[slot] = law.shear.sliding ? ContactPhase::sliding : ContactPhase::sticking;
+  }
+}
+inline void book_contact(const LawOutcome<double>& law, const LawCoefficients<double>& coeff,
+                         double overlap_m, double r_char_m, std::uint32_t a, Accumulator& acc) {
+  ++acc.active_contacts;
+  const double ratio = overlap_m / r_char_m;
+  if (ratio > acc.max_overlap_ratio) {
+    acc.max_overlap_ratio = ratio;
+    acc.max_overlap_body = a;
+  }
+  acc.spring_energy_j += law.normal_energy_j;
+  if (coeff.has_spring && coeff.tangential) acc.spring_energy_j += law.shear_energy_j;
+}
+inline void book_increment(const LawOutcome<double>& law, ContactHistory& h, Accumulator& acc) {
+  acc.damping_increment_j -= law.damping_work_j;
+  acc.slip_increment_j -= law.slip_work_j;
+  h.shear.displacement_m = law.shear_m;
+  h.shear.spring_force_n = law.shear.spring_n;
+  h.dashpot.normal_force_n = law.normal_damping_n;
+  h.dashpot.shear_force_n = law.shear.damping_n;
+}
+// Increment form, a contact that has just ended: the first half of its trapezoid.
+inline void book_ended(const EndedWork<double>& ended, Accumulator& acc) {
+  acc.damping_increment_j -= ended.damping_work_j;
+  acc.slip_increment_j -= ended.slip_work_j;
+}
+
 // The contact law at one slot: the one place the pass applies it (contact_law.hpp: the parts' forces and
 // the ledger's terms), for every primitive pair and wall. prev is the committed history the slot continues
 // from (its own, or one handed over to it), prev_rolling the rolling part's (scenes with rolling
@@ -381,9 +417,7 @@ __attribute__((always_inline)) inline SlotOutcome apply_slot(
   if (increment && !(cp.overlap_m > 0.0)) {
     // Increment form, contact just ended: the force of the last committed step still does work over this
     // step (the trapezoid's first half; energy_ledger.hpp). The springs let go.
-    const EndedWork<double> ended = contact_law_ended(kin, before, dt);
-    acc.damping_increment_j -= ended.damping_work_j;
-    acc.slip_increment_j -= ended.slip_work_j;
+    book_ended(contact_law_ended(kin, before, dt), acc);
     if (Rolling) {
       const EndedWork<double> rolled =
           rolling_law_ended(rolling_law(ctx.model->rolling_slot[slot]), roll_kin, prev_rolling.angle_rad,
@@ -452,33 +486,15 @@ __attribute__((always_inline)) inline SlotOutcome apply_slot(
     ctx.slot_active[slot] = 1;
   }
 
-  if (ctx.normal_force) ctx.normal_force[slot] = law.normal_n;
-  if (ctx.shear_force) {
-    ctx.shear_force[slot] = law.shear.total_n;
-    ctx.phase[slot] = law.shear.sliding ? ContactPhase::sliding : ContactPhase::sticking;
-  }
-  ++acc.active_contacts;
+  record_slot_forces(ctx, slot, law);
   const Scene& scene = *ctx.scene;
   const double r_char_a = scene.primitives[head.primitive_a].characteristic_radius_m;
   const double r_char =
       wall ? r_char_a : std::min(r_char_a, scene.primitives[head.primitive_b].characteristic_radius_m);
-  const double ratio = cp.overlap_m / r_char;
-  if (ratio > acc.max_overlap_ratio) {
-    acc.max_overlap_ratio = ratio;
-    acc.max_overlap_body = a;
-  }
-  acc.spring_energy_j += law.normal_energy_j;
-  if (coeff.has_spring && coeff.tangential) acc.spring_energy_j += law.shear_energy_j;
+  book_contact(law, coeff, cp.overlap_m, r_char, a, acc);
 
   if (increment) {
-    // Trapezoidal work of the dashpots and of slip over the step ending here (energy_ledger.hpp).
-    acc.damping_increment_j -= law.damping_work_j;
-    acc.slip_increment_j -= law.slip_work_j;
-    ContactHistory& h = r.new_history[slot];
-    h.shear.displacement_m = law.shear_m;
-    h.shear.spring_force_n = law.shear.spring_n;
-    h.dashpot.normal_force_n = law.normal_damping_n;
-    h.dashpot.shear_force_n = law.shear.damping_n;
+    book_increment(law, r.new_history[slot], acc);
   } else {
     ctx.shear_rate[slot] = law.shear_rate_m_s;
     acc.damping_power_w -= law.damping_power_w;
@@ -599,9 +615,7 @@ __attribute__((always_inline)) inline SlotOutcome lean_point(
   const LawHistory<double> before = law_history(prev);
   if (!(cp.overlap_m > 0.0)) {
     write_apart<true, false>(ctx, slot);
-    const EndedWork<double> ended = contact_law_ended(pk.law, before, dt);
-    acc.damping_increment_j -= ended.damping_work_j;
-    acc.slip_increment_j -= ended.slip_work_j;
+    book_ended(contact_law_ended(pk.law, before, dt), acc);
     return {};
   }
   const LawCoefficients<double> coeff = weighted(coeff_unit, cp.stiffness_weight);
@@ -613,26 +627,9 @@ __attribute__((always_inline)) inline SlotOutcome lean_point(
   if (Boundary) add_pair_sums(acc.boundary, image, force_on_b, motion.xb - motion.xa);
   group.force[index] = slot_force_of(false, pk.arm_a, pk.arm_b, force_on_b);
   group.active[index] = true;
-  if (ctx.normal_force) ctx.normal_force[slot] = law.normal_n;
-  if (ctx.shear_force) {
-    ctx.shear_force[slot] = law.shear.total_n;
-    ctx.phase[slot] = law.shear.sliding ? ContactPhase::sliding : ContactPhase::sticking;
-  }
-  ++acc.active_contacts;
-  const double ratio = cp.overlap_m / r_char_m;
-  if (ratio > acc.max_overlap_ratio) {
-    acc.max_overlap_ratio = ratio;
-    acc.max_overlap_body = a;
-  }
-  acc.spring_energy_j += law.normal_energy_j;
-  if (coeff.has_spring && coeff.tangential) acc.spring_energy_j += law.shear_energy_j;
-  acc.damping_increment_j -= law.damping_work_j;
-  acc.slip_increment_j -= law.slip_work_j;
-  ContactHistory& h = ctx.result->new_history[slot];
-  h.shear.displacement_m = law.shear_m;
-  h.shear.spring_force_n = law.shear.spring_n;
-  h.dashpot.normal_force_n = law.normal_damping_n;
-  h.dashpot.shear_force_n = law.shear.damping_n;
+  record_slot_forces(ctx, slot, law);
+  book_contact(law, coeff, cp.overlap_m, r_char_m, a, acc);
+  book_increment(law, ctx.result->new_history[slot], acc);
   return {true, law.shear_m};
 }
 
