@@ -684,6 +684,9 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
   face.b_face = memory.b_face != 0;
   face.edge = memory.edge;
   face.apart = memory.apart != 0;
+  // A face remembered apart that still holds: apart, as convex_manifold() would find (reference_face.hpp).
+  if (placed_cores && face.reuse && face.apart && remembered_apart(face, *core_a, *core_b, reach_m))
+    return false;
   const bool touching = placed_cores ? convex_manifold(*core_a, *core_b, out, share, reach_m, &face)
                                      : manifold_of(a, b, out, share, reach_m, &face);
   if (face.searched) {

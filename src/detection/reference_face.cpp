@@ -11,17 +11,14 @@ namespace dem2d {
 bool reference_face(const ConvexCore& a, const ConvexCore& b, double reach_m, FaceChoice* choice, bool& flip,
                     AxisSeparation& best) {
   // The same separations with the edges in vector lanes where the cores fit them (separating_axes_lanes.hpp).
-  const bool lanes = fits_axis_lanes(a) && fits_axis_lanes(b) && axis_lanes_supported();
+  static const bool lanes_supported = axis_lanes_supported();
+  const bool lanes = fits_axis_lanes(a) && fits_axis_lanes(b) && lanes_supported;
   const bool remember = choice != nullptr && lanes;
   if (choice) choice->searched = false;
   if (remember && choice->reuse && choice->apart) {
     // An edge that separated the cores by more than the reach still does, and faces the other core: the
     // search would stop on one of those edges (this one or an earlier one).
-    const ConvexCore& ref = choice->b_face ? b : a;
-    const ConvexCore& inc = choice->b_face ? a : b;
-    if (reach_m < std::numeric_limits<double>::infinity() &&
-        dot(ref.normals[choice->edge], inc.centre - ref.centre) > 0.0)
-      return false;
+    if (remembered_apart(*choice, a, b, reach_m)) return false;
   } else if (remember && choice->reuse) {
     const ConvexCore& ref = choice->b_face ? b : a;
     const ConvexCore& inc = choice->b_face ? a : b;

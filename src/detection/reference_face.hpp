@@ -44,6 +44,17 @@ struct FaceChoice {
   double margin_m = 0.0;  // out: s_* minus the largest other separation (<= 0 or NaN: not reusable)
 };
 
+// A remembered apart face (choice.reuse and choice.apart) that still faces the other core's centre: the
+// search would stop on one of the edges facing it (header comment), so the cores are apart and nothing is
+// computed. Only a finite reach stops the search.
+inline bool remembered_apart(const FaceChoice& choice, const ConvexCore& a, const ConvexCore& b,
+                             double reach_m) {
+  const ConvexCore& ref = choice.b_face ? b : a;
+  const ConvexCore& inc = choice.b_face ? a : b;
+  return reach_m < std::numeric_limits<double>::infinity() &&
+         dot(ref.normals[choice.edge], inc.centre - ref.centre) > 0.0;
+}
+
 // The reference face of a and b: flip (B's face) and its edge, separation and deepest vertex, as the
 // separating axes of convex_manifold() give them, or from choice (optional) where choice->reuse. Returns
 // false when some edge separates the cores by more than reach_m.
