@@ -517,6 +517,66 @@ __attribute__((always_inline)) inline SlotOutcome apply_slot(
   return {true, law.shear_m};
 }
 
+// The law at one point of a manifold pair in the central-difference step's common case (lean_points):
+// what apply_slot() computes there, the same expressions in the same order, so the same bits, with what
+// both points share read once by the caller (the bodies' motion, the characteristic radius, whether the
+// slot's committed history still owes a force) and no output written twice.
+template <bool Boundary>
+__attribute__((always_inline)) inline SlotOutcome lean_point(
+    const PassContext& ctx, std::size_t slot, const ContactPoint& cp,
+    const LawCoefficients<double>& coeff_unit, const ContactHistory& prev, bool had_force,
+    const PairMotion& motion, const SlotImage& image, double r_char_m, std::uint32_t a, GroupForces& group,
+    int index, Accumulator& acc) {
+  const double dt = ctx.request->dt_s;
+  if (!(cp.overlap_m != kNoContact && (cp.overlap_m > 0.0 || had_force))) {
+    write_apart<true, false>(ctx, slot);
+    return {};
+  }
+  const Vec2 boundary_rate = Boundary ? image.rate_m_s : Vec2{};
+  const PointKinematics pk = kinematics_at<false, Boundary>(motion, cp, boundary_rate);
+  const LawHistory<double> before = law_history(prev);
+  if (!(cp.overlap_m > 0.0)) {
+    write_apart<true, false>(ctx, slot);
+    book_ended(contact_law_ended(pk.law, before, dt), acc);
+    return {};
+  }
+  const LawCoefficients<double> coeff = weighted(coeff_unit, cp.stiffness_weight);
+  LawCoefficients<double> push = coeff;
+  push.kn *= cp.spring_force_scale;
+  LawOutcome<double> law = contact_law_increment(push, pk.law, before, dt);
+  if (cp.spring_force_scale != 1.0) law.normal_energy_j = normal_spring_energy(coeff.kn, cp.overlap_m);
+  const Vec2 force_on_b = law.normal_n * cp.normal + law.shear.total_n * pk.tangent;
+  if (Boundary) add_pair_sums(acc.boundary, image, force_on_b, motion.xb - motion.xa);
+  group.force[index] = slot_force_of(false, pk.arm_a, pk.arm_b, force_on_b);
+  group.active[index] = true;
+  record_slot_forces(ctx, slot, law);
+  book_contact(law, coeff, cp.overlap_m, r_char_m, a, acc);
+  book_increment(law, ctx.result->new_history[slot], acc);
+  return {true, law.shear_m};
+}
+
+// Both points of a manifold pair in the central-difference step's common case (increment form, no rolling
+// part, no contact records): apply_slot() at each, after the hand-over, with the bodies' motion and the
+// characteristic radius read once.
+template <bool Boundary>
+__attribute__((always_inline)) inline void lean_points(const PassContext& ctx, std::size_t k,
+                                                       const ContactSlot& head, const ContactPoint* cp,
+                                                       const LawCoefficients<double>& coeff,
+                                                       const ContactHistory* prev, const SlotImage& image,
+                                                       GroupForces& group, SlotOutcome* outcome,
+                                                       Accumulator& acc) {
+  const std::uint32_t a = head.key.body_a, b = head.key.body_b;
+  const PairMotion motion =
+      pair_motion(*ctx.state, ctx.request->dashpot_velocity, a, b, false, Boundary, image.shift_m);
+  const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
+  const double r_char_m = std::min(primitives[head.primitive_a].characteristic_radius_m,
+                                   primitives[head.primitive_b].characteristic_radius_m);
+  outcome[0] = lean_point<Boundary>(ctx, k, cp[0], coeff, prev[0], carried_force_bits(prev[0]), motion, image,
+                                    r_char_m, a, group, 0, acc);
+  outcome[1] = lean_point<Boundary>(ctx, k + 1, cp[1], coeff, prev[1], carried_force_bits(prev[1]), motion,
+                                    image, r_char_m, a, group, 1, acc);
+}
+
 // A manifold pair: its bodies' centroids (B's image's), and the image.
 struct PairFrame {
   std::uint32_t a, b;
@@ -593,66 +653,6 @@ inline void apply_share_force(const PassContext& ctx, const PairFrame& pair, con
     add_group_force<Increment, Boundary>(ctx, pair, group, s, cp[s].point,
                                          push_on_b * (-g * share.along_s[s]), acc);
   }
-}
-
-// The law at one point of a manifold pair in the central-difference step's common case (lean_points):
-// what apply_slot() computes there, the same expressions in the same order, so the same bits, with what
-// both points share read once by the caller (the bodies' motion, the characteristic radius, whether the
-// slot's committed history still owes a force) and no output written twice.
-template <bool Boundary>
-__attribute__((always_inline)) inline SlotOutcome lean_point(
-    const PassContext& ctx, std::size_t slot, const ContactPoint& cp,
-    const LawCoefficients<double>& coeff_unit, const ContactHistory& prev, bool had_force,
-    const PairMotion& motion, const SlotImage& image, double r_char_m, std::uint32_t a, GroupForces& group,
-    int index, Accumulator& acc) {
-  const double dt = ctx.request->dt_s;
-  if (!(cp.overlap_m != kNoContact && (cp.overlap_m > 0.0 || had_force))) {
-    write_apart<true, false>(ctx, slot);
-    return {};
-  }
-  const Vec2 boundary_rate = Boundary ? image.rate_m_s : Vec2{};
-  const PointKinematics pk = kinematics_at<false, Boundary>(motion, cp, boundary_rate);
-  const LawHistory<double> before = law_history(prev);
-  if (!(cp.overlap_m > 0.0)) {
-    write_apart<true, false>(ctx, slot);
-    book_ended(contact_law_ended(pk.law, before, dt), acc);
-    return {};
-  }
-  const LawCoefficients<double> coeff = weighted(coeff_unit, cp.stiffness_weight);
-  LawCoefficients<double> push = coeff;
-  push.kn *= cp.spring_force_scale;
-  LawOutcome<double> law = contact_law_increment(push, pk.law, before, dt);
-  if (cp.spring_force_scale != 1.0) law.normal_energy_j = normal_spring_energy(coeff.kn, cp.overlap_m);
-  const Vec2 force_on_b = law.normal_n * cp.normal + law.shear.total_n * pk.tangent;
-  if (Boundary) add_pair_sums(acc.boundary, image, force_on_b, motion.xb - motion.xa);
-  group.force[index] = slot_force_of(false, pk.arm_a, pk.arm_b, force_on_b);
-  group.active[index] = true;
-  record_slot_forces(ctx, slot, law);
-  book_contact(law, coeff, cp.overlap_m, r_char_m, a, acc);
-  book_increment(law, ctx.result->new_history[slot], acc);
-  return {true, law.shear_m};
-}
-
-// Both points of a manifold pair in the central-difference step's common case (increment form, no rolling
-// part, no contact records): apply_slot() at each, after the hand-over, with the bodies' motion and the
-// characteristic radius read once.
-template <bool Boundary>
-__attribute__((always_inline)) inline void lean_points(const PassContext& ctx, std::size_t k,
-                                                       const ContactSlot& head, const ContactPoint* cp,
-                                                       const LawCoefficients<double>& coeff,
-                                                       const ContactHistory* prev, const SlotImage& image,
-                                                       GroupForces& group, SlotOutcome* outcome,
-                                                       Accumulator& acc) {
-  const std::uint32_t a = head.key.body_a, b = head.key.body_b;
-  const PairMotion motion =
-      pair_motion(*ctx.state, ctx.request->dashpot_velocity, a, b, false, Boundary, image.shift_m);
-  const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
-  const double r_char_m = std::min(primitives[head.primitive_a].characteristic_radius_m,
-                                   primitives[head.primitive_b].characteristic_radius_m);
-  outcome[0] = lean_point<Boundary>(ctx, k, cp[0], coeff, prev[0], carried_force_bits(prev[0]), motion, image,
-                                    r_char_m, a, group, 0, acc);
-  outcome[1] = lean_point<Boundary>(ctx, k + 1, cp[1], coeff, prev[1], carried_force_bits(prev[1]), motion,
-                                    image, r_char_m, a, group, 1, acc);
 }
 
 // collide_convex() with two placed polygons' manifold called here, without the dispatch (the same call).
