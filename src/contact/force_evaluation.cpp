@@ -42,9 +42,13 @@ FaceMemory* face_memory_of(const Scene& scene, std::size_t slots, ForceWorkspace
 // Places every primitive in the world frame (placement.hpp).
 void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws, std::size_t begin,
                  std::size_t end) {
-  for (std::size_t p = begin; p < end; ++p)
+  for (std::size_t p = begin; p < end; ++p) {
+    PlacedShape& placed = ws.placed[p];
     place_primitive(scene, state, static_cast<std::uint32_t>(p), ws.world_vertices.data(),
-                    ws.world_normals.data(), ws.placed[p], ws.world_xy.data(), ws.world_nxy.data());
+                    ws.world_normals.data(), placed, ws.world_xy.data(), ws.world_nxy.data());
+    ws.cores[p] =
+        placed.kind == ShapeKind::polygon && placed.normals ? placed_polygon_core(placed) : ConvexCore{};
+  }
 }
 
 // The kinematics of a contact point cp between bodies a and b (b unused for a wall): arms from the
@@ -56,35 +60,69 @@ struct PointKinematics {
   Vec2 tangent, arm_a, arm_b;
   LawKinematics<double> law;
 };
-inline PointKinematics point_kinematics(const StateView& state, const double* dashpot_velocity,
-                                        const ContactPoint& cp, std::uint32_t a, std::uint32_t b, bool wall,
-                                        bool boundary, Vec2 b_shift_m, Vec2 boundary_rate_m_s) {
+// What the kinematics read of the two bodies: centroids (B's at its image), velocities and, with
+// dashpot velocities, those. A manifold pair reads them once for both its points.
+struct PairMotion {
+  Vec2 xa, va, xb, vb;
+  double omega_a = 0.0, omega_b = 0.0;
+  const double* dva = nullptr;  // null: no dashpot velocities
+  const double* dvb = nullptr;
+};
+inline PairMotion pair_motion(const StateView& state, const double* dashpot_velocity, std::uint32_t a,
+                              std::uint32_t b, bool wall, bool boundary, Vec2 b_shift_m) {
+  PairMotion m;
+  m.xa = state.x(a);
+  m.va = state.v(a);
+  m.omega_a = state.omega(a);
+  m.dva = dashpot_velocity ? dashpot_velocity + 3 * a : nullptr;
+  if (!wall) {
+    m.xb = boundary ? state.x(b) + b_shift_m : state.x(b);
+    m.vb = state.v(b);
+    m.omega_b = state.omega(b);
+    m.dvb = dashpot_velocity ? dashpot_velocity + 3 * b : nullptr;
+  }
+  return m;
+}
+template <bool Wall, bool Boundary>
+__attribute__((always_inline)) inline PointKinematics kinematics_at(const PairMotion& m,
+                                                                    const ContactPoint& cp,
+                                                                    Vec2 boundary_rate_m_s) {
   PointKinematics k;
   const Vec2 n_ab = cp.normal;
   k.tangent = perp(n_ab);
-  k.arm_a = cp.point - state.x(a);
-  const Vec2 va = state.v(a) + cross(state.omega(a), k.arm_a);
+  k.arm_a = cp.point - m.xa;
+  const Vec2 va = m.va + cross(m.omega_a, k.arm_a);
   k.arm_b = Vec2{0.0, 0.0};
   Vec2 vb{0.0, 0.0};
-  if (!wall) {
-    k.arm_b = cp.point - (boundary ? state.x(b) + b_shift_m : state.x(b));
-    vb = state.v(b) + cross(state.omega(b), k.arm_b);
+  if (!Wall) {
+    k.arm_b = cp.point - m.xb;
+    vb = m.vb + cross(m.omega_b, k.arm_b);
   }
-  if (boundary) vb += boundary_rate_m_s;
+  if (Boundary) vb += boundary_rate_m_s;
   const Vec2 v_rel = vb - va;
   const double v_n = dot(v_rel, n_ab);  // separation rate; overlap rate is -v_n
   const double v_t = dot(v_rel, k.tangent);
   double v_n_dashpot = v_n, v_t_dashpot = v_t;
-  if (dashpot_velocity) {
-    const double* dv = dashpot_velocity;
-    Vec2 v_rel_d = -(Vec2{dv[3 * a], dv[3 * a + 1]} + cross(dv[3 * a + 2], k.arm_a));
-    if (!wall) v_rel_d += Vec2{dv[3 * b], dv[3 * b + 1]} + cross(dv[3 * b + 2], k.arm_b);
-    if (boundary) v_rel_d += boundary_rate_m_s;
+  if (m.dva) {
+    const double* dv = m.dva;
+    Vec2 v_rel_d = -(Vec2{dv[0], dv[1]} + cross(dv[2], k.arm_a));
+    if (!Wall) v_rel_d += Vec2{m.dvb[0], m.dvb[1]} + cross(m.dvb[2], k.arm_b);
+    if (Boundary) v_rel_d += boundary_rate_m_s;
     v_n_dashpot = dot(v_rel_d, n_ab);
     v_t_dashpot = dot(v_rel_d, k.tangent);
   }
   k.law = {cp.overlap_m, v_n, v_t, v_n_dashpot, v_t_dashpot};
   return k;
+}
+inline PointKinematics point_kinematics(const StateView& state, const double* dashpot_velocity,
+                                        const ContactPoint& cp, std::uint32_t a, std::uint32_t b, bool wall,
+                                        bool boundary, Vec2 b_shift_m, Vec2 boundary_rate_m_s) {
+  const PairMotion m = pair_motion(state, dashpot_velocity, a, b, wall, boundary, b_shift_m);
+  if (wall)
+    return boundary ? kinematics_at<true, true>(m, cp, boundary_rate_m_s)
+                    : kinematics_at<true, false>(m, cp, boundary_rate_m_s);
+  return boundary ? kinematics_at<false, true>(m, cp, boundary_rate_m_s)
+                  : kinematics_at<false, false>(m, cp, boundary_rate_m_s);
 }
 
 // Circle A vs circle B: the arithmetic of capsule_capsule() for two point cores (narrow_phase.cpp),
@@ -151,6 +189,7 @@ struct PassContext {
   const ForceRequest* request;
   ForceResult* result;
   const PlacedShape* placed;
+  const ConvexCore* cores;  // with placed: ForceWorkspace::cores
   std::array<Wall, 4> walls;
   const BoundaryState* boundary;              // ForceRequest::boundary
   LawCoefficients<double> pair_coefficients;  // one material: damping filled per slot
@@ -281,6 +320,42 @@ struct GroupForces {
   bool active[2] = {false, false};
 };
 
+// What a slot in contact books on every path (apply_slot, lean_point): its recorded forces
+// (ForceRequest::record_normal_force, record_shear_force); the count, largest overlap ratio (r_char_m: the
+// smaller characteristic radius of the two primitives) and stored energy; in the increment form the
+// trapezoid's terms over the step ending here (energy_ledger.hpp) and the history to commit, h.
+inline void record_slot_forces(const PassContext& ctx, std::size_t slot, const LawOutcome<double>& law) {
+  if (ctx.normal_force) ctx.normal_force[slot] = law.normal_n;
+  if (ctx.shear_force) {
+    ctx.shear_force[slot] = law.shear.total_n;
+    ctx.phase[slot] = law.shear.sliding ? ContactPhase::sliding : ContactPhase::sticking;
+  }
+}
+inline void book_contact(const LawOutcome<double>& law, const LawCoefficients<double>& coeff,
+                         double overlap_m, double r_char_m, std::uint32_t a, Accumulator& acc) {
+  ++acc.active_contacts;
+  const double ratio = overlap_m / r_char_m;
+  if (ratio > acc.max_overlap_ratio) {
+    acc.max_overlap_ratio = ratio;
+    acc.max_overlap_body = a;
+  }
+  acc.spring_energy_j += law.normal_energy_j;
+  if (coeff.has_spring && coeff.tangential) acc.spring_energy_j += law.shear_energy_j;
+}
+inline void book_increment(const LawOutcome<double>& law, ContactHistory& h, Accumulator& acc) {
+  acc.damping_increment_j -= law.damping_work_j;
+  acc.slip_increment_j -= law.slip_work_j;
+  h.shear.displacement_m = law.shear_m;
+  h.shear.spring_force_n = law.shear.spring_n;
+  h.dashpot.normal_force_n = law.normal_damping_n;
+  h.dashpot.shear_force_n = law.shear.damping_n;
+}
+// Increment form, a contact that has just ended: the first half of its trapezoid.
+inline void book_ended(const EndedWork<double>& ended, Accumulator& acc) {
+  acc.damping_increment_j -= ended.damping_work_j;
+  acc.slip_increment_j -= ended.slip_work_j;
+}
+
 // The contact law at one slot: the one place the pass applies it (contact_law.hpp: the parts' forces and
 // the ledger's terms), for every primitive pair and wall. prev is the committed history the slot continues
 // from (its own, or one handed over to it), prev_rolling the rolling part's (scenes with rolling
@@ -342,9 +417,7 @@ __attribute__((always_inline)) inline SlotOutcome apply_slot(
   if (increment && !(cp.overlap_m > 0.0)) {
     // Increment form, contact just ended: the force of the last committed step still does work over this
     // step (the trapezoid's first half; energy_ledger.hpp). The springs let go.
-    const EndedWork<double> ended = contact_law_ended(kin, before, dt);
-    acc.damping_increment_j -= ended.damping_work_j;
-    acc.slip_increment_j -= ended.slip_work_j;
+    book_ended(contact_law_ended(kin, before, dt), acc);
     if (Rolling) {
       const EndedWork<double> rolled =
           rolling_law_ended(rolling_law(ctx.model->rolling_slot[slot]), roll_kin, prev_rolling.angle_rad,
@@ -413,33 +486,15 @@ __attribute__((always_inline)) inline SlotOutcome apply_slot(
     ctx.slot_active[slot] = 1;
   }
 
-  if (ctx.normal_force) ctx.normal_force[slot] = law.normal_n;
-  if (ctx.shear_force) {
-    ctx.shear_force[slot] = law.shear.total_n;
-    ctx.phase[slot] = law.shear.sliding ? ContactPhase::sliding : ContactPhase::sticking;
-  }
-  ++acc.active_contacts;
+  record_slot_forces(ctx, slot, law);
   const Scene& scene = *ctx.scene;
   const double r_char_a = scene.primitives[head.primitive_a].characteristic_radius_m;
   const double r_char =
       wall ? r_char_a : std::min(r_char_a, scene.primitives[head.primitive_b].characteristic_radius_m);
-  const double ratio = cp.overlap_m / r_char;
-  if (ratio > acc.max_overlap_ratio) {
-    acc.max_overlap_ratio = ratio;
-    acc.max_overlap_body = a;
-  }
-  acc.spring_energy_j += law.normal_energy_j;
-  if (coeff.has_spring && coeff.tangential) acc.spring_energy_j += law.shear_energy_j;
+  book_contact(law, coeff, cp.overlap_m, r_char, a, acc);
 
   if (increment) {
-    // Trapezoidal work of the dashpots and of slip over the step ending here (energy_ledger.hpp).
-    acc.damping_increment_j -= law.damping_work_j;
-    acc.slip_increment_j -= law.slip_work_j;
-    ContactHistory& h = r.new_history[slot];
-    h.shear.displacement_m = law.shear_m;
-    h.shear.spring_force_n = law.shear.spring_n;
-    h.dashpot.normal_force_n = law.normal_damping_n;
-    h.dashpot.shear_force_n = law.shear.damping_n;
+    book_increment(law, r.new_history[slot], acc);
   } else {
     ctx.shear_rate[slot] = law.shear_rate_m_s;
     acc.damping_power_w -= law.damping_power_w;
@@ -460,6 +515,66 @@ __attribute__((always_inline)) inline SlotOutcome apply_slot(
     r.contacts.push_back(rec);
   }
   return {true, law.shear_m};
+}
+
+// The law at one point of a manifold pair in the central-difference step's common case (lean_points):
+// what apply_slot() computes there, the same expressions in the same order, so the same bits, with what
+// both points share read once by the caller (the bodies' motion, the characteristic radius, whether the
+// slot's committed history still owes a force) and no output written twice.
+template <bool Boundary>
+__attribute__((always_inline)) inline SlotOutcome lean_point(
+    const PassContext& ctx, std::size_t slot, const ContactPoint& cp,
+    const LawCoefficients<double>& coeff_unit, const ContactHistory& prev, bool had_force,
+    const PairMotion& motion, const SlotImage& image, double r_char_m, std::uint32_t a, GroupForces& group,
+    int index, Accumulator& acc) {
+  const double dt = ctx.request->dt_s;
+  if (!(cp.overlap_m != kNoContact && (cp.overlap_m > 0.0 || had_force))) {
+    write_apart<true, false>(ctx, slot);
+    return {};
+  }
+  const Vec2 boundary_rate = Boundary ? image.rate_m_s : Vec2{};
+  const PointKinematics pk = kinematics_at<false, Boundary>(motion, cp, boundary_rate);
+  const LawHistory<double> before = law_history(prev);
+  if (!(cp.overlap_m > 0.0)) {
+    write_apart<true, false>(ctx, slot);
+    book_ended(contact_law_ended(pk.law, before, dt), acc);
+    return {};
+  }
+  const LawCoefficients<double> coeff = weighted(coeff_unit, cp.stiffness_weight);
+  LawCoefficients<double> push = coeff;
+  push.kn *= cp.spring_force_scale;
+  LawOutcome<double> law = contact_law_increment(push, pk.law, before, dt);
+  if (cp.spring_force_scale != 1.0) law.normal_energy_j = normal_spring_energy(coeff.kn, cp.overlap_m);
+  const Vec2 force_on_b = law.normal_n * cp.normal + law.shear.total_n * pk.tangent;
+  if (Boundary) add_pair_sums(acc.boundary, image, force_on_b, motion.xb - motion.xa);
+  group.force[index] = slot_force_of(false, pk.arm_a, pk.arm_b, force_on_b);
+  group.active[index] = true;
+  record_slot_forces(ctx, slot, law);
+  book_contact(law, coeff, cp.overlap_m, r_char_m, a, acc);
+  book_increment(law, ctx.result->new_history[slot], acc);
+  return {true, law.shear_m};
+}
+
+// Both points of a manifold pair in the central-difference step's common case (increment form, no rolling
+// part, no contact records): apply_slot() at each, after the hand-over, with the bodies' motion and the
+// characteristic radius read once.
+template <bool Boundary>
+__attribute__((always_inline)) inline void lean_points(const PassContext& ctx, std::size_t k,
+                                                       const ContactSlot& head, const ContactPoint* cp,
+                                                       const LawCoefficients<double>& coeff,
+                                                       const ContactHistory* prev, const SlotImage& image,
+                                                       GroupForces& group, SlotOutcome* outcome,
+                                                       Accumulator& acc) {
+  const std::uint32_t a = head.key.body_a, b = head.key.body_b;
+  const PairMotion motion =
+      pair_motion(*ctx.state, ctx.request->dashpot_velocity, a, b, false, Boundary, image.shift_m);
+  const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
+  const double r_char_m = std::min(primitives[head.primitive_a].characteristic_radius_m,
+                                   primitives[head.primitive_b].characteristic_radius_m);
+  outcome[0] = lean_point<Boundary>(ctx, k, cp[0], coeff, prev[0], carried_force_bits(prev[0]), motion, image,
+                                    r_char_m, a, group, 0, acc);
+  outcome[1] = lean_point<Boundary>(ctx, k + 1, cp[1], coeff, prev[1], carried_force_bits(prev[1]), motion,
+                                    image, r_char_m, a, group, 1, acc);
 }
 
 // A manifold pair: its bodies' centroids (B's image's), and the image.
@@ -558,6 +673,10 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
                                                                double reach_m) {
   if (!ctx.face_memory) return manifold_of(a, b, out, share, reach_m);
   FaceMemory& memory = ctx.face_memory[k];
+  // Two placed polygons (B not shifted to an image): their cores as placed.
+  const ConvexCore* core_a = ctx.cores + head.primitive_a;
+  const ConvexCore* core_b = ctx.cores + head.primitive_b;
+  const bool placed_cores = core_a->count != 0 && core_b->count != 0 && &b == ctx.placed + head.primitive_b;
   const StateView& state = *ctx.state;
   const PairPose pose{xb - xa, state.theta(head.key.body_a), state.theta(head.key.body_b)};
   FaceChoice face;
@@ -565,7 +684,11 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
   face.b_face = memory.b_face != 0;
   face.edge = memory.edge;
   face.apart = memory.apart != 0;
-  const bool touching = manifold_of(a, b, out, share, reach_m, &face);
+  // A face remembered apart that still holds: apart, as convex_manifold() would find (reference_face.hpp).
+  if (placed_cores && face.reuse && face.apart && remembered_apart(face, *core_a, *core_b, reach_m))
+    return false;
+  const bool touching = placed_cores ? convex_manifold(*core_a, *core_b, out, share, reach_m, &face)
+                                     : manifold_of(a, b, out, share, reach_m, &face);
   if (face.searched) {
     const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
     remember_face(memory, head.primitive_a, head.primitive_b, face, pose,
@@ -631,6 +754,8 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
   ContactPoint pair_points[2];
   ManifoldShare share;
   PlacedShape local_a, local_b;
+  // Manifold pairs take lean_manifold_pair() in the central-difference step's common case.
+  const bool lean = !request.record_contacts;
 
   std::size_t k = begin;
   while (k < end) {
@@ -698,7 +823,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
           !(!increment && request.branch &&
             ((request.branch[k] | request.branch[k + 1]) & kBranchContact) != 0) &&
           !(increment && request.history &&
-            (carried_force(request.history[k]) || carried_force(request.history[k + 1]))) &&
+            (carried_force_bits(request.history[k]) || carried_force_bits(request.history[k + 1]))) &&
           !(increment && Rolling && request.rolling_history &&
             (carries_moment(request.rolling_history[k]) || carries_moment(request.rolling_history[k + 1])));
       if (skippable) {
@@ -741,33 +866,37 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
       }
     }
 
-    LawCoefficients<double> coeff = ctx.wall_coefficients;
+    LawCoefficients<double> coeff;
     if (!ctx.model->uniform()) {
       coeff = law_coefficients(slot_coefficients(ctx.model->pair_of(k), head));
     } else if (!wall) {
       coeff = ctx.pair_coefficients;
       coeff.cn = head.normal_damping_n_s_m;
       coeff.cs = head.shear_damping_n_s_m;
+    } else {
+      coeff = ctx.wall_coefficients;
     }
     const RollingHistory* const rolling_history = Rolling ? request.rolling_history : nullptr;
     if (manifold) {
-      ContactHistory prev[2];
+      const ContactHistory* const history = request.history;
+      ContactHistory prev[2] = {history ? history[k] : ContactHistory{},
+                                history ? history[k + 1] : ContactHistory{}};
       RollingHistory prev_rolling[2];
       if (rolling_history) {
         prev_rolling[0] = rolling_history[k];
         prev_rolling[1] = rolling_history[k + 1];
       }
-      if (request.history) {
-        prev[0] = request.history[k];
-        prev[1] = request.history[k + 1];
-        if (increment) hand_over_manifold(contact_points, prev, prev_rolling);
-      }
+      if (history && increment) hand_over_manifold(contact_points, prev, prev_rolling);
       GroupForces group;
-      const SlotOutcome outcome[2] = {
-          apply_slot<Increment, Rolling, Boundary>(ctx, k, head, contact_points[0], coeff, prev[0],
-                                                   prev_rolling[0], image, acc, &group, 0),
-          apply_slot<Increment, Rolling, Boundary>(ctx, k + 1, head, contact_points[1], coeff, prev[1],
-                                                   prev_rolling[1], image, acc, &group, 1)};
+      SlotOutcome outcome[2];
+      if (Increment && !Rolling && lean) {
+        lean_points<Boundary>(ctx, k, head, contact_points, coeff, prev, image, group, outcome, acc);
+      } else {
+        outcome[0] = apply_slot<Increment, Rolling, Boundary>(ctx, k, head, contact_points[0], coeff, prev[0],
+                                                              prev_rolling[0], image, acc, &group, 0);
+        outcome[1] = apply_slot<Increment, Rolling, Boundary>(
+            ctx, k + 1, head, contact_points[1], coeff, prev[1], prev_rolling[1], image, acc, &group, 1);
+      }
       const PairFrame pair{a, b, state.x(a), xb_image, image};
       apply_share_force<Increment, Boundary>(ctx, pair, contact_points, outcome, share, coeff, group, acc);
       commit_group(ctx, k, a, b, group);
@@ -1048,6 +1177,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   const bool disc_kernel = !place && options.disc_kernel && ws.plain_discs && !request.record_contacts;
   if (place) {
     ws.placed.resize(scene.primitives.size());
+    ws.cores.resize(scene.primitives.size());
     ws.world_vertices.resize(scene.total_polygon_vertices);
     ws.world_normals.resize(scene.total_polygon_vertices);
     ws.world_xy.resize(scene.total_polygon_vertices > 0 ? world_xy_size(scene) : 0);
@@ -1092,6 +1222,7 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.request = &request;
   ctx.result = &r;
   ctx.placed = place ? ws.placed.data() : nullptr;
+  ctx.cores = place ? ws.cores.data() : nullptr;
   ctx.boundary = request.boundary;
   ctx.walls = request.boundary ? request.boundary->box.walls() : scene.domain.walls();
   if (model.uniform()) {  // one material: its pair's and its walls' coefficients once
