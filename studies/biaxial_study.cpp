@@ -57,9 +57,11 @@ std::string encode_case(const BiaxialCase& c) {
   w.text(b.dt_mode);
   w.u64(b.steps);
   w.u64(b.consolidation.steps);
+  w.u64(b.rows_with_crossed_cores);
   const ConsolidationResult& k = b.consolidation;
-  for (double v : {b.dt_s, b.d50_m, b.strain_rate_1_s, b.max_lateral_stress_error, b.closure_ratio, k.time_s,
-                   k.stress_xx_pa, k.stress_yy_pa, k.kinetic_ratio, k.void_ratio, k.cell_x_m, k.cell_y_m})
+  for (double v : {b.dt_s, b.d50_m, b.strain_rate_1_s, b.max_lateral_stress_error,
+                   b.max_core_penetration_ratio, b.closure_ratio, k.time_s, k.stress_xx_pa, k.stress_yy_pa,
+                   k.kinetic_ratio, k.void_ratio, k.cell_x_m, k.cell_y_m})
     w.f64(v);
   std::vector<double> rows;
   for (const ShearRow& r : b.rows)
@@ -82,10 +84,11 @@ BiaxialCase decode_case(const std::string& bytes) {
   b.dt_mode = r.text();
   b.steps = r.u64();
   b.consolidation.steps = r.u64();
+  b.rows_with_crossed_cores = r.u64();
   ConsolidationResult& k = b.consolidation;
-  for (double* v :
-       {&b.dt_s, &b.d50_m, &b.strain_rate_1_s, &b.max_lateral_stress_error, &b.closure_ratio, &k.time_s,
-        &k.stress_xx_pa, &k.stress_yy_pa, &k.kinetic_ratio, &k.void_ratio, &k.cell_x_m, &k.cell_y_m})
+  for (double* v : {&b.dt_s, &b.d50_m, &b.strain_rate_1_s, &b.max_lateral_stress_error,
+                    &b.max_core_penetration_ratio, &b.closure_ratio, &k.time_s, &k.stress_xx_pa,
+                    &k.stress_yy_pa, &k.kinetic_ratio, &k.void_ratio, &k.cell_x_m, &k.cell_y_m})
     *v = r.f64();
   const std::vector<double> rows = r.doubles();
   for (std::size_t i = 0; i + 9 <= rows.size(); i += 9)

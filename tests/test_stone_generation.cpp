@@ -153,6 +153,28 @@ TEST(StoneGeneration, CrossedStonesAreSeenByTheirOutlinesAndTheirContacts) {
   EXPECT_NEAR(contact_overlaps(scene, state).max_ratio, expected, 1e-12);
 }
 
+// Two squares of side 2h = 40 mm (rounding 0.5 mm) near the two sides of a cell periodic in x with
+// L = 1 m, at the same height: A spans x in [-0.01, 0.03] m, B in [0.965, 1.005] m, so B's image one period
+// to the left spans [-0.035, 0.005] m and the cores overlap by 15 mm along x (40 mm along y): the
+// separating-axis depth is 0.015 m, over the equal-area radius sqrt(4 h^2 / pi). Without the period the
+// two are 0.935 m apart and nothing overlaps. Exact arithmetic but for the rounding of the sums: 1e-12.
+TEST(StoneGeneration, CoresCrossingAPeriodicSideAreSeenThroughTheImage) {
+  const double h = 0.02, length_m = 1.0;
+  testing::SceneBuilder sb;
+  sb.scene.gravity_m_s2 = {0.0, 0.0};
+  const auto square = [&](double cx) {
+    return std::vector<Vec2>{{cx - h, -h}, {cx + h, -h}, {cx + h, h}, {cx - h, h}};
+  };
+  sb.polygon(square(0.01));
+  sb.polygon(square(0.985));
+  const Scene& scene = sb.finalize();
+  const BodyStateArray state = sb.state();
+  const double r_char = std::sqrt(4.0 * h * h / 3.14159265358979323846);
+  EXPECT_EQ(max_stone_core_penetration_ratio(scene, state), 0.0);
+  EXPECT_NEAR(max_stone_core_penetration_ratio(scene, state, {length_m, 0.0}), 0.015 / r_char, 1e-12);
+  EXPECT_EQ(max_stone_core_penetration_ratio(scene, state, {0.0, length_m}), 0.0);  // y is not the way
+}
+
 TEST(StoneGeneration, DefaultVoidRatioDependsOnTheShape) {
   EXPECT_DOUBLE_EQ(parse_config_text(stone_ini()).generate.void_ratio, kDefaultStoneVoidRatio);
   EXPECT_DOUBLE_EQ(parse_config_text(stone_ini("void_ratio = 0.9\n")).generate.void_ratio, 0.9);

@@ -561,11 +561,11 @@ double max_stone_penetration_ratio(const Scene& scene, const BodyStateArray& sta
   return max_stone_overlap(scene, state, true);
 }
 
-double max_stone_core_penetration_ratio(const Scene& scene, const BodyStateArray& state) {
-  return max_stone_overlap(scene, state, false);
+double max_stone_core_penetration_ratio(const Scene& scene, const BodyStateArray& state, Vec2 period_m) {
+  return max_stone_overlap(scene, state, false, period_m);
 }
 
-double max_stone_overlap(const Scene& scene, const BodyStateArray& state, bool with_rounding) {
+double max_stone_overlap(const Scene& scene, const BodyStateArray& state, bool with_rounding, Vec2 period_m) {
   const StateView v = state.view();
   struct Outline {
     std::vector<Vec2> ring;
@@ -584,15 +584,26 @@ double max_stone_overlap(const Scene& scene, const BodyStateArray& state, bool w
     o.radius_m = characteristic_radius(b.shapes[0]);
     stones.push_back(std::move(o));
   }
+  // The images of the second stone: itself, and one period away along each periodic direction.
+  std::vector<Vec2> shifts;
+  for (int kx = -1; kx <= 1; ++kx)
+    for (int ky = -1; ky <= 1; ++ky)
+      if ((kx == 0 || period_m.x > 0.0) && (ky == 0 || period_m.y > 0.0))
+        shifts.push_back({kx * period_m.x, ky * period_m.y});
   double worst = 0.0;
+  std::vector<Vec2> image;
   for (std::size_t i = 0; i < stones.size(); ++i)
     for (std::size_t j = i + 1; j < stones.size(); ++j) {
       const Outline& a = stones[i];
       const Outline& b = stones[j];
-      if (norm(a.centre - b.centre) >= a.reach_m + b.reach_m) continue;
-      const double depth =
-          penetration_depth(a.ring, b.ring, with_rounding ? a.rounding_m + b.rounding_m : 0.0);
-      if (depth > 0.0) worst = std::max(worst, depth / std::min(a.radius_m, b.radius_m));
+      for (const Vec2& shift : shifts) {
+        if (norm(a.centre - (b.centre + shift)) >= a.reach_m + b.reach_m) continue;
+        image = b.ring;
+        for (Vec2& corner : image) corner += shift;
+        const double depth =
+            penetration_depth(a.ring, image, with_rounding ? a.rounding_m + b.rounding_m : 0.0);
+        if (depth > 0.0) worst = std::max(worst, depth / std::min(a.radius_m, b.radius_m));
+      }
     }
   return worst;
 }

@@ -175,9 +175,12 @@ double core_solid_fraction(const Scene& scene, const BodyStateArray& state, doub
 double max_stone_penetration_ratio(const Scene& scene, const BodyStateArray& state);
 // The same for the cores alone (the rings without their rounding): > 0 when two stones' cores overlap,
 // which the ballast's contacts (overlaps well below the roundings' sum) never reach; 0 otherwise.
-double max_stone_core_penetration_ratio(const Scene& scene, const BodyStateArray& state);
+// period_m: a periodic cell's lengths along x and y (0: not periodic that way); each pair is then also
+// taken with the second stone's images one period away, as its contacts see them.
+double max_stone_core_penetration_ratio(const Scene& scene, const BodyStateArray& state, Vec2 period_m = {});
 // Both: with_rounding inflates the outlines by their rounding radii.
-double max_stone_overlap(const Scene& scene, const BodyStateArray& state, bool with_rounding);
+double max_stone_overlap(const Scene& scene, const BodyStateArray& state, bool with_rounding,
+                         Vec2 period_m = {});
 
 // Adds a free rectangular sleeper (polygon) of the given size and mass per metre, centred at x_mid,
 // its base at y_base (of the core ring; the rounding radius adds below), its contact rounding radius

@@ -96,7 +96,8 @@ std::string write_biaxial_outputs(const BiaxialStudyConfig& config, const std::v
     r << "sample,confining_stress_kpa,bodies,dt_s,consolidation_time_s,consolidated_sigma_xx_kpa,"
          "consolidated_sigma_yy_kpa,consolidated_void_ratio,axial_strain_rate_1_s,max_inertial_number,"
          "max_lateral_stress_error,peak_axial_strain_percent,peak_sin_phi,end_sin_phi,end_sin_phi_change,"
-         "end_dilatancy_angle_deg,stress_levelled,volume_levelled,critical_state,ledger_closure,steps\n";
+         "end_dilatancy_angle_deg,stress_levelled,volume_levelled,critical_state,ledger_closure,"
+         "max_core_penetration_ratio,rows_with_crossed_cores,steps\n";
     for (const BiaxialCase& c : cases) {
       if (!c.error.empty()) continue;
       const BiaxialResult& b = c.result;
@@ -108,7 +109,7 @@ std::string write_biaxial_outputs(const BiaxialStudyConfig& config, const std::v
         << 100.0 * m.peak_axial_strain << "," << m.peak_sin_phi << "," << m.end_sin_phi << ","
         << m.end_sin_phi_change << "," << degrees_of_sine(m.end_sin_psi) << "," << (m.stress_levelled ? 1 : 0)
         << "," << (m.volume_levelled ? 1 : 0) << "," << (m.critical_state() ? 1 : 0) << "," << b.closure_ratio
-        << "," << b.steps << "\n";
+        << "," << b.max_core_penetration_ratio << "," << b.rows_with_crossed_cores << "," << b.steps << "\n";
     }
   }
   std::vector<std::string> sample_names;
@@ -194,18 +195,20 @@ std::string write_biaxial_outputs(const BiaxialStudyConfig& config, const std::v
      << " % about the peak. The end state is the critical state only if sin phi changes by at most "
      << config.analysis.levelled_sin_phi
      << " across the end window (stress levelled) and |d eps_v / d gamma| <= "
-     << config.analysis.levelled_dilatancy << " there (volume levelled).\n\n"
+     << config.analysis.levelled_dilatancy
+     << " there (volume levelled). Crossed cores (stones): the largest penetration of two cores (the "
+        "rings without their rounding) over the smaller equal-area radius, and the rows of the shear where "
+        "some cores overlap (0 within the contact's range).\n\n"
      << "| sample | sigma3 (kPa) | bodies | e after consolidation | peak phi (deg) | eps1 at peak (%) | psi "
-        "at peak "
-        "(deg) | end phi (deg) | stress / volume levelled | critical state | max I | max lateral stress "
-        "error | "
-        "ledger closure |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "at peak (deg) | end phi (deg) | stress / volume levelled | critical state | max I | max lateral "
+        "stress error | ledger closure | crossed cores: max / rows |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   bool all_quasi_static = true, any_failed = false;
   for (const BiaxialCase& c : cases) {
     if (!c.error.empty()) {
       any_failed = true;
       md << "| " << c.sample << " | " << kpa_label(c.confining_stress_pa) << " | FAILED: " << c.error
-         << " | | | | | | | | | | |\n";
+         << " | | | | | | | | | | | |\n";
       continue;
     }
     const ShearMeasures& m = c.measures;
@@ -216,7 +219,8 @@ std::string write_biaxial_outputs(const BiaxialStudyConfig& config, const std::v
        << " | " << fixed(degrees_of_sine(m.end_sin_phi), 1) << " | " << yes_no(m.stress_levelled) << " / "
        << yes_no(m.volume_levelled) << " | " << yes_no(m.critical_state()) << " | "
        << sci(m.max_inertial_number) << " | " << sci(c.result.max_lateral_stress_error) << " | "
-       << sci(c.result.closure_ratio) << " |\n";
+       << sci(c.result.closure_ratio) << " | " << fixed(c.result.max_core_penetration_ratio, 3) << " / "
+       << c.result.rows_with_crossed_cores << " of " << c.result.rows.size() << " |\n";
   }
   md << "\nMohr-Coulomb envelopes (least-squares line t = c cos phi + s sin phi through the circles):\n\n"
      << "| sample | circles | peak: phi (deg), c (kPa) | end: phi (deg), c (kPa) |\n|---|---|---|---|\n";

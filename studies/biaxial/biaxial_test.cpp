@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ballast/ballast_stones.hpp"
 #include "central_difference.hpp"
 #include "contact/critical_time_step.hpp"
 #include "detection/contact_list.hpp"
@@ -193,6 +194,11 @@ BiaxialResult run_biaxial_test(const BiaxialSample& sample, double sigma3_pa, co
     out.rows.push_back(r);
     out.max_lateral_stress_error =
         std::max(out.max_lateral_stress_error, std::abs(stress[0] / sigma3_pa - 1.0));
+    const Vec2 period_m{now.box.periodic_x ? now.box.width_m() : 0.0,
+                        now.box.periodic_y ? now.box.height_m() : 0.0};
+    const double core = max_stone_core_penetration_ratio(shear, stepper->synchronized_state(), period_m);
+    out.max_core_penetration_ratio = std::max(out.max_core_penetration_ratio, core);
+    if (core > 0.0) ++out.rows_with_crossed_cores;
   };
   add_row();
   const int rows = std::max(10, s.rows);

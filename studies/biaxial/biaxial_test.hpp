@@ -85,7 +85,13 @@ struct BiaxialResult {
   ConsolidationResult consolidation;
   std::vector<ShearRow> rows;
   double max_lateral_stress_error = 0.0;  // max |sigma_xx / sigma3 - 1| over the shear rows
-  double closure_ratio = 0.0;             // |energy_error| / turnover over the whole test
+  // Stones: the largest penetration of two stones' cores (rings without their rounding, periodic images
+  // included) over the smaller characteristic radius, over the shear rows (max_stone_overlap(),
+  // ballast_stones.hpp), and the rows where some cores overlap: 0 while every pair's overlap stays below
+  // the sum of its roundings, the contact's range (docs/model.md). 0 for discs.
+  double max_core_penetration_ratio = 0.0;
+  std::uint64_t rows_with_crossed_cores = 0;
+  double closure_ratio = 0.0;  // |energy_error| / turnover over the whole test
   std::uint64_t steps = 0;
 };
 
