@@ -42,13 +42,9 @@ FaceMemory* face_memory_of(const Scene& scene, std::size_t slots, ForceWorkspace
 // Places every primitive in the world frame (placement.hpp).
 void place_range(const Scene& scene, const StateView& state, ForceWorkspace& ws, std::size_t begin,
                  std::size_t end) {
-  for (std::size_t p = begin; p < end; ++p) {
-    PlacedShape& placed = ws.placed[p];
+  for (std::size_t p = begin; p < end; ++p)
     place_primitive(scene, state, static_cast<std::uint32_t>(p), ws.world_vertices.data(),
-                    ws.world_normals.data(), placed, ws.world_xy.data(), ws.world_nxy.data());
-    ws.cores[p] =
-        placed.kind == ShapeKind::polygon && placed.normals ? placed_polygon_core(placed) : ConvexCore{};
-  }
+                    ws.world_normals.data(), ws.placed[p], ws.world_xy.data(), ws.world_nxy.data());
 }
 
 // The kinematics of a contact point cp between bodies a and b (b unused for a wall): arms from the
@@ -189,7 +185,6 @@ struct PassContext {
   const ForceRequest* request;
   ForceResult* result;
   const PlacedShape* placed;
-  const ConvexCore* cores;  // with placed: ForceWorkspace::cores
   std::array<Wall, 4> walls;
   const BoundaryState* boundary;              // ForceRequest::boundary
   LawCoefficients<double> pair_coefficients;  // one material: damping filled per slot
@@ -673,10 +668,6 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
                                                                double reach_m) {
   if (!ctx.face_memory) return manifold_of(a, b, out, share, reach_m);
   FaceMemory& memory = ctx.face_memory[k];
-  // Two placed polygons (B not shifted to an image): their cores as placed.
-  const ConvexCore* core_a = ctx.cores + head.primitive_a;
-  const ConvexCore* core_b = ctx.cores + head.primitive_b;
-  const bool placed_cores = core_a->count != 0 && core_b->count != 0 && &b == ctx.placed + head.primitive_b;
   const StateView& state = *ctx.state;
   const PairPose pose{xb - xa, state.theta(head.key.body_a), state.theta(head.key.body_b)};
   FaceChoice face;
@@ -684,11 +675,17 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
   face.b_face = memory.b_face != 0;
   face.edge = memory.edge;
   face.apart = memory.apart != 0;
-  // A face remembered apart that still holds: apart, as convex_manifold() would find (reference_face.hpp).
-  if (placed_cores && face.reuse && face.apart && remembered_apart(face, *core_a, *core_b, reach_m))
-    return false;
-  const bool touching = placed_cores ? convex_manifold(*core_a, *core_b, out, share, reach_m, &face)
-                                     : manifold_of(a, b, out, share, reach_m, &face);
+  // The cores are made per pair, not once per polygon and evaluation: in a dilute gas most polygons are
+  // in no candidate pair (in.squares: once per polygon cost 15 % of its wall time).
+  bool touching = false;
+  if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals) {
+    const ConvexCore core_a = placed_polygon_core(a), core_b = placed_polygon_core(b);
+    // A face remembered apart that still holds: apart, as convex_manifold() would find (reference_face.hpp).
+    if (face.reuse && face.apart && remembered_apart(face, core_a, core_b, reach_m)) return false;
+    touching = convex_manifold(core_a, core_b, out, share, reach_m, &face);
+  } else {
+    touching = collide_convex(a, b, out, share, reach_m);
+  }
   if (face.searched) {
     const std::vector<PrimitiveRef>& primitives = ctx.scene->primitives;
     remember_face(memory, head.primitive_a, head.primitive_b, face, pose,
@@ -1177,7 +1174,6 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   const bool disc_kernel = !place && options.disc_kernel && ws.plain_discs && !request.record_contacts;
   if (place) {
     ws.placed.resize(scene.primitives.size());
-    ws.cores.resize(scene.primitives.size());
     ws.world_vertices.resize(scene.total_polygon_vertices);
     ws.world_normals.resize(scene.total_polygon_vertices);
     ws.world_xy.resize(scene.total_polygon_vertices > 0 ? world_xy_size(scene) : 0);
@@ -1222,7 +1218,6 @@ void evaluate_forces(const Scene& scene, const StateView& state, const ContactLi
   ctx.request = &request;
   ctx.result = &r;
   ctx.placed = place ? ws.placed.data() : nullptr;
-  ctx.cores = place ? ws.cores.data() : nullptr;
   ctx.boundary = request.boundary;
   ctx.walls = request.boundary ? request.boundary->box.walls() : scene.domain.walls();
   if (model.uniform()) {  // one material: its pair's and its walls' coefficients once

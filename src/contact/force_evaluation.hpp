@@ -16,7 +16,6 @@
 #include "contact/owner_partition.hpp"
 #include "contact/scene_model.hpp"
 #include "detection/contact_list.hpp"
-#include "detection/convex_manifold.hpp"
 #include "detection/narrow_phase.hpp"
 #include "detection/reference_face.hpp"
 #include "model/scene.hpp"
@@ -33,9 +32,6 @@ struct ForceWorkspace {
   std::vector<double> world_xy;     // polygon vertices as coordinate runs (placement.hpp)
   std::vector<double> world_nxy;    // their edge normals as runs, at the same offsets
   std::vector<PlacedShape> placed;
-  // Each placed polygon with edge normals as the manifold reads it (placed_polygon_core; count 0 for other
-  // primitives), made once per evaluation instead of once per pair.
-  std::vector<ConvexCore> cores;
   std::vector<ContactPoint> scratch;
   // Threaded pass: per-thread scratch, per-slot forces and the body -> slot gather table (CSR, each
   // body's slots in ascending slot order, tagged with the body's role), valid for one list build.
