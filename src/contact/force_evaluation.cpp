@@ -676,7 +676,7 @@ __attribute__((always_inline)) inline bool remembered_manifold(const PassContext
   face.edge = memory.edge;
   face.apart = memory.apart != 0;
   // The cores are made per pair, not once per polygon and evaluation: in a dilute gas most polygons are
-  // in no candidate pair (in.squares: once per polygon cost 15 % of its wall time).
+  // in no candidate pair, and making every polygon's core costs more than the dense bed saves.
   bool touching = false;
   if (a.kind == ShapeKind::polygon && b.kind == ShapeKind::polygon && a.normals && b.normals) {
     const ConvexCore core_a = placed_polygon_core(a), core_b = placed_polygon_core(b);
