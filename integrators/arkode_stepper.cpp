@@ -566,15 +566,15 @@ struct ArkodeStepper::Impl {
     return res;
   }
 
-  // The groups (their heads, into ride_heads) with a slot in contact, sliding and on a positive normal
-  // branch under the branch bytes a or b (b may be null), with a normal dashpot (without one the cap's
-  // rate has no dv_n/dt part); returns whether there is one. A whole scan of the slots: a byte each.
   // Whether slot j, under branch byte `byte`, rides the cap with a dv_n/dt part: in contact, sliding, on a
   // positive normal branch, with a normal dashpot.
   bool rides_damped_cap(std::size_t j, std::uint8_t byte) const {
     constexpr std::uint8_t kRides = kBranchContact | kBranchPositive | kBranchSlide;
     return (byte & kRides) == kRides && list.slots[j].normal_damping_n_s_m > 0.0;
   }
+  // The groups (their heads, into ride_heads) with a slot in contact, sliding and on a positive normal
+  // branch under the branch bytes a or b (b may be null), with a normal dashpot (without one the cap's
+  // rate has no dv_n/dt part); returns whether there is one. A whole scan of the slots: a byte each.
   bool collect_slide_heads(const std::uint8_t* a, const std::uint8_t* b) {
     ride_heads.clear();
     for (std::size_t j = 0; j < k; ++j) {
@@ -1337,9 +1337,7 @@ struct ArkodeStepper::Impl {
     // A table that retakes its steps to the events reads its dense output only to bracket the crossing
     // (the retake gives the state there), so the cubic Hermite interpolant does: it is built from y and f
     // at the step's ends, where ARKODE's default of degree 5 (q - 1 capped at 5) evaluates f at two more
-    // states of lower degree on every call. Measured on the energy study's 400-disc gas under Verner
-    // 8(5)6 with contact events at 0.1 of the critical step: 87,541 -> 39,408 RHS evaluations for 0.1 s,
-    // the same events located and the closure unchanged to 3e-4 of itself.
+    // states of lower degree on every call, about half of such a run's RHS evaluations.
     if (retake_to_events && choice.events != EventMode::none)
       check(ERKStepSetInterpolantDegree(mem, 3), "ERKStepSetInterpolantDegree");
     table_order = table->q;

@@ -40,7 +40,8 @@
 //      time (ERKStepReset: y jumped, or f changed with the branches; step size and counters are kept).
 //   2. Events (choice.events, arkode_events.hpp): the switches that held at the start of the step and
 //      have crossed at its end are candidates; the step is cut at the first crossing, found on ARKODE's
-//      dense output (degree q - 1, linear for first-order tables), and the decision is made there (with
+//      dense output (degree q - 1, linear for first-order tables, cubic for the tables of order >= 6 that
+//      retake the step below), and the decision is made there (with
 //      arkode.events = all the local damping's signs too: margin s_c v_c; and the rolling branches:
 //      rolling_margin() of part_rolling.hpp, from force passes of their own). So
 //      each step integrates a smooth piece, and the kinks of the located switches fall between steps. The

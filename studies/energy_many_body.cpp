@@ -25,8 +25,8 @@
 // set by the step, before any run: dt <= 0.1 of the critical step, omega dt <= 0.18 for the stiffest
 // pair mode (dt_crit = 2 (sqrt(1 + zeta^2) - zeta) / omega, critical_time_step.hpp), where the local
 // error's next term, a further factor of order omega h, is a fifth of the leading one or less (Hairer,
-// Norsett & Wanner, Solving ODEs I, sec. II.3). At 0.2 of the critical step omega dt = 0.36 and every
-// table's pairwise order from the coarsest level is low (classic-rk4 on the bed: 3.95 against 4.12).
+// Norsett & Wanner, Solving ODEs I, sec. II.3). At 0.2 of the critical step omega dt = 0.36 (measured:
+// classic-rk4's closure on the bed falls at order 3.93 from 0.2 to 0.1, at 4.09 over the range).
 // Tables of order >= 6 retake a step to each located event, and the gas has about 1150 events in its
 // 0.1 s, 2.4 per dt at 0.2 of the critical step: most steps end at an event, so the error there is that
 // of shorter steps and falls more slowly than dt^q. Against the effective step that shortfall goes. A

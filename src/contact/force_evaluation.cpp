@@ -751,7 +751,7 @@ void evaluate_slots_as(const PassContext& ctx, std::size_t begin, std::size_t en
   ContactPoint pair_points[2];
   ManifoldShare share;
   PlacedShape local_a, local_b;
-  // Manifold pairs take lean_manifold_pair() in the central-difference step's common case.
+  // Manifold pairs take lean_points() in the central-difference step's common case.
   const bool lean = !request.record_contacts;
 
   std::size_t k = begin;
